@@ -1,0 +1,404 @@
+"""Compiled kernels: surface forms from chart derivatives, and the development of
+plane curves onto the surface (the contact equations of rolling).
+
+Everything here is scalar numba code called once per point; the public, batched
+numpy API lives in :mod:`ompl_rolling.geometry.surface` and
+:mod:`ompl_rolling.geometry.geodesics`. A surface enters these kernels as a
+compiled *derivative function* ``derivs(params, u1, u2, D)`` that fills the
+(6, 3) block ``D`` with the chart derivatives, one row each:
+
+    D[0] = f,  D[1] = f_u,  D[2] = f_v,  D[3] = f_uu,  D[4] = f_uv,  D[5] = f_vv
+
+Conventions are those of ``shared/docs/ROLLING_MATH.md``: Gauss frame
+``x_o = f_u/|f_u|``, ``y_o`` the unit part of ``f_v`` orthogonal to ``x_o``,
+``z_o = x_o × y_o`` outward; the metric form ``M_o`` is upper triangular.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+# State vector of the development, in this order (one place for the layout).
+U1, U2, PSI, X1, X2 = 0, 1, 2, 3, 4
+STATE_SIZE = 5
+
+# Status codes returned by ``develop``.
+OK = 0
+LEFT_DOMAIN = 1        # the contact left the chart's regular domain
+STEP_UNDERFLOW = 2     # the step size collapsed (a singularity)
+TOO_MANY_STEPS = 3
+
+STATUS_TEXT = {
+    OK: "ok",
+    LEFT_DOMAIN: "the contact left the chart's regular domain",
+    STEP_UNDERFLOW: "the integration step collapsed (near a chart singularity)",
+    TOO_MANY_STEPS: "the integration needed more steps than allowed",
+}
+
+
+@njit(cache=True)
+def _dot(D, i, j):
+    return D[i, 0] * D[j, 0] + D[i, 1] * D[j, 1] + D[i, 2] * D[j, 2]
+
+
+@njit(cache=True)
+def forms_at(D, F, M, K, T, G):
+    """Gauss frame and Montana forms at one point from its derivative block ``D``.
+
+    Fills F (3, 3) with the frame as columns [x_o y_o z_o], M (2, 2) the metric
+    form, K (2, 2) the curvature form, T (2,) the torsion form and G (2, 2, 2) the
+    Christoffel symbols ``G[k, i, j] = Γ^k_ij``. Returns the Gaussian curvature.
+    """
+    m11 = math.sqrt(_dot(D, 1, 1))
+    for r in range(3):
+        F[r, 0] = D[1, r] / m11
+    m12 = D[2, 0] * F[0, 0] + D[2, 1] * F[1, 0] + D[2, 2] * F[2, 0]
+    for r in range(3):
+        F[r, 1] = D[2, r] - m12 * F[r, 0]
+    m22 = math.sqrt(F[0, 1] ** 2 + F[1, 1] ** 2 + F[2, 1] ** 2)
+    for r in range(3):
+        F[r, 1] /= m22
+    F[0, 2] = F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1]
+    F[1, 2] = F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1]
+    F[2, 2] = F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]
+    M[0, 0] = m11
+    M[0, 1] = m12
+    M[1, 0] = 0.0
+    M[1, 1] = m22
+    # Inverse of the upper-triangular metric form.
+    i11 = 1.0 / m11
+    i12 = -m12 / (m11 * m22)
+    i22 = 1.0 / m22
+    # Second fundamental form against the outward normal: II_ij = z_o · f_ij.
+    II11 = D[3, 0] * F[0, 2] + D[3, 1] * F[1, 2] + D[3, 2] * F[2, 2]
+    II12 = D[4, 0] * F[0, 2] + D[4, 1] * F[1, 2] + D[4, 2] * F[2, 2]
+    II22 = D[5, 0] * F[0, 2] + D[5, 1] * F[1, 2] + D[5, 2] * F[2, 2]
+    # K_o = -M^-T II M^-1 (positive definite on a convex surface, outward normal).
+    A11 = II11 * i11
+    A12 = II11 * i12 + II12 * i22
+    A21 = II12 * i11
+    A22 = II12 * i12 + II22 * i22
+    K[0, 0] = -(i11 * A11)
+    K[0, 1] = -(i11 * A12)
+    K[1, 0] = -(i12 * A11 + i22 * A21)
+    K[1, 1] = -(i12 * A12 + i22 * A22)
+    # T_o = y_o^T [dx_o/du, dx_o/dv] M^-1, and y_o · dx_o/du_i = (y_o · f_ui) / |f_u|.
+    t1 = (D[3, 0] * F[0, 1] + D[3, 1] * F[1, 1] + D[3, 2] * F[2, 1]) / m11
+    t2 = (D[4, 0] * F[0, 1] + D[4, 1] * F[1, 1] + D[4, 2] * F[2, 1]) / m11
+    T[0] = t1 * i11
+    T[1] = t1 * i12 + t2 * i22
+    # Christoffel symbols of the induced metric g = J^T J: Γ^k_ij = g^kl (f_ij · f_l).
+    g11 = _dot(D, 1, 1)
+    g12 = _dot(D, 1, 2)
+    g22 = _dot(D, 2, 2)
+    det = g11 * g22 - g12 * g12
+    h11 = g22 / det
+    h12 = -g12 / det
+    h22 = g11 / det
+    for i in range(2):
+        for j in range(2):
+            row = 3 + i + j  # f_uu, f_uv, f_vv
+            p1 = _dot(D, row, 1)
+            p2 = _dot(D, row, 2)
+            G[0, i, j] = h11 * p1 + h12 * p2
+            G[1, i, j] = h12 * p1 + h22 * p2
+    return K[0, 0] * K[1, 1] - K[0, 1] * K[1, 0]
+
+
+@njit(cache=True)
+def contact_rates(D, psi, alpha, rate):
+    """Right-hand side of the contact equations for plane velocity (cos α, sin α).
+
+    ``u' = M_o^-1 R_ψ w``, ``ψ' = T_o R_ψ w``, ``x' = w`` with ``R_ψ w`` =
+    (cos β, sin β), β = -α - ψ (ROLLING_MATH.md §2). Fills ``rate`` (5,).
+    Returns False where the frame degenerates (a chart singularity).
+    """
+    m11 = math.sqrt(_dot(D, 1, 1))
+    if not m11 > 1e-300:
+        return False
+    x0 = D[1, 0] / m11
+    x1 = D[1, 1] / m11
+    x2 = D[1, 2] / m11
+    m12 = D[2, 0] * x0 + D[2, 1] * x1 + D[2, 2] * x2
+    y0 = D[2, 0] - m12 * x0
+    y1 = D[2, 1] - m12 * x1
+    y2 = D[2, 2] - m12 * x2
+    m22 = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    if not m22 > 1e-12 * m11:
+        return False
+    y0 /= m22
+    y1 /= m22
+    y2 /= m22
+    t1 = (D[3, 0] * y0 + D[3, 1] * y1 + D[3, 2] * y2) / m11
+    t2 = (D[4, 0] * y0 + D[4, 1] * y1 + D[4, 2] * y2) / m11
+    beta = -alpha - psi
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    rate[U1] = cb / m11 - sb * m12 / (m11 * m22)
+    rate[U2] = sb / m22
+    rate[PSI] = (t1 * cb) / m11 + (t2 / m22 - t1 * m12 / (m11 * m22)) * sb
+    rate[X1] = math.cos(alpha)
+    rate[X2] = math.sin(alpha)
+    return True
+
+
+# Dormand–Prince 5(4) tableau (FSAL). Rows of A, nodes C, 5th-order weights B
+# (= the last row of A) and the difference E between the 5th- and 4th-order weights.
+_C = np.array([0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0])
+_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+])
+_B = np.append(_A[6], 0.0)
+_E = _B - np.array([5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0,
+                    -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0])
+
+
+@njit
+def _rates(derivs, params, y, alpha, D, rate):
+    derivs(params, y[U1], y[U2], D)
+    return contact_rates(D, y[PSI], alpha, rate)
+
+
+@njit
+def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curvatures,
+            rtol, atol, h_init, max_step, record, max_steps):
+    """Roll along a plane path of arcs (heading at start, length, curvature).
+
+    The plane heading along segment k is ``headings[k] + curvatures[k] * σ`` at arc
+    length σ from its start (curvature 0: a straight segment). Adaptive
+    Dormand–Prince 5(4) on the 5-vector (u1, u2, ψ, x1, x2) with arc length as time.
+
+    Returns ``(status, y_end, samples, segment_end_rows)``: ``samples`` (m, 6) holds
+    rows (s, u1, u2, ψ, x1, x2): the start, every segment end and, when ``record``,
+    every accepted step (so that consecutive samples are at most ``max_step``
+    apart); ``segment_end_rows[k]`` is the row of the end of segment k.
+    Periodic chart coordinates are not wrapped here.
+    """
+    n_seg = headings.shape[0]
+    cap = n_seg + 2
+    if record:
+        total = 0.0
+        for k in range(n_seg):
+            total += lengths[k]
+        cap += int(total / max_step) + 16
+    samples = np.empty((cap, 6))
+    seg_rows = np.full(n_seg, -1, dtype=np.int64)
+    D = np.empty((6, 3))
+    k_stage = np.empty((7, STATE_SIZE))
+    y = y0.copy()
+    y_new = np.empty(STATE_SIZE)
+    y_stage = np.empty(STATE_SIZE)
+    n = 0
+    samples[0, 0] = 0.0
+    samples[0, 1:] = y
+    n = 1
+    s_total = 0.0
+    h = h_init
+    steps = 0
+    for seg in range(n_seg):
+        length = lengths[seg]
+        a0 = headings[seg]
+        kap = curvatures[seg]
+        sigma = 0.0
+        if not _rates(derivs, params, y, a0, D, k_stage[0]):
+            return STEP_UNDERFLOW, y, samples[:n], seg_rows
+        while sigma < length:
+            if steps >= max_steps:
+                return TOO_MANY_STEPS, y, samples[:n], seg_rows
+            # h is the proposed step; h_try is clamped to max_step and the segment end.
+            h_try = min(h, max_step)
+            last = sigma + h_try >= length * (1.0 - 1e-14)
+            if last:
+                h_try = length - sigma
+            ok = True
+            for st in range(1, 7):
+                for c in range(STATE_SIZE):
+                    acc = 0.0
+                    for j in range(st):
+                        acc += _A[st, j] * k_stage[j, c]
+                    y_stage[c] = y[c] + h_try * acc
+                ok = _rates(derivs, params, y_stage, a0 + kap * (sigma + _C[st] * h_try), D, k_stage[st])
+                if not ok:
+                    break
+            if ok:
+                err = 0.0
+                for c in range(STATE_SIZE):
+                    y_new[c] = y_stage[c]  # stage 7 is evaluated at the 5th-order solution (FSAL)
+                    e = 0.0
+                    for j in range(7):
+                        e += _E[j] * k_stage[j, c]
+                    scale = atol + rtol * max(abs(y[c]), abs(y_new[c]))
+                    e = abs(h_try * e) / scale
+                    if e > err:
+                        err = e
+            else:
+                err = 1e10
+            if err <= 1.0:
+                for c in range(STATE_SIZE):
+                    y[c] = y_new[c]
+                    k_stage[0, c] = k_stage[6, c]
+                sigma = length if last else sigma + h_try
+                steps += 1
+                inside = True
+                for c in range(2):
+                    if not periodic[c] and (y[c] <= lower[c] or y[c] >= upper[c]):
+                        inside = False
+                if record or last:
+                    if n == samples.shape[0]:
+                        grown = np.empty((2 * n, 6))
+                        grown[:n] = samples[:n]
+                        samples = grown
+                    samples[n, 0] = s_total + sigma
+                    samples[n, 1:] = y
+                    n += 1
+                if not inside:
+                    return LEFT_DOMAIN, y, samples[:n], seg_rows
+                if not last:
+                    h = h_try * (5.0 if err < 1e-4 else min(5.0, 0.9 * err ** -0.2))
+            else:
+                h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok else 0.25)
+                if h < 1e-14 * (length + 1e-300):
+                    return STEP_UNDERFLOW, y, samples[:n], seg_rows
+        s_total += length
+        seg_rows[seg] = n - 1
+    return OK, y, samples[:n], seg_rows
+
+
+@njit
+def forms_batch(derivs, params, U):
+    """Points, frames, forms, Gaussian curvature and Christoffel symbols at U (N, 2)."""
+    N = U.shape[0]
+    P = np.empty((N, 3))
+    F = np.empty((N, 3, 3))
+    M = np.empty((N, 2, 2))
+    K = np.empty((N, 2, 2))
+    T = np.empty((N, 2))
+    G = np.empty((N, 2, 2, 2))
+    KG = np.empty(N)
+    D = np.empty((6, 3))
+    for i in range(N):
+        derivs(params, U[i, 0], U[i, 1], D)
+        P[i] = D[0]
+        KG[i] = forms_at(D, F[i], M[i], K[i], T[i], G[i])
+    return P, F, M, K, T, KG, G
+
+
+@njit
+def derivatives_batch(derivs, params, U):
+    """Chart derivative blocks (N, 6, 3) at U (N, 2)."""
+    N = U.shape[0]
+    out = np.empty((N, 6, 3))
+    for i in range(N):
+        derivs(params, U[i, 0], U[i, 1], out[i])
+    return out
+
+
+NOT_CONVERGED = 4
+STATUS_TEXT[NOT_CONVERGED] = "Newton's method did not converge"
+
+
+@njit
+def _geodesic_end(derivs, params, lower, upper, periodic, u0, v, rtol, atol, h_init, out):
+    """End point (out[0:2]) and ψ (out[2]) of the geodesic from u0 with Gauss-frame
+    initial vector v (its length is the geodesic's). Returns a status code."""
+    length = math.hypot(v[0], v[1])
+    y0 = np.array([u0[0], u0[1], 0.0, 0.0, 0.0])
+    if length == 0.0:
+        out[0], out[1], out[2] = u0[0], u0[1], 0.0
+        return OK
+    # ψ0 = 0, so the plane heading is α = -β for the body direction β (β = -α - ψ).
+    status, y, _, _ = develop(derivs, params, lower, upper, periodic, y0,
+                              np.array([-math.atan2(v[1], v[0])]), np.array([length]), np.zeros(1),
+                              rtol, atol, h_init, np.inf, False, 2_000_000)
+    out[0], out[1], out[2] = y[U1], y[U2], y[PSI]
+    return status
+
+
+@njit
+def _chart_residual(lower, upper, periodic, target, end, r):
+    for c in range(2):
+        d = target[c] - end[c]
+        if periodic[c]:
+            p = upper[c] - lower[c]
+            d -= p * np.round(d / p)
+        r[c] = d
+
+
+@njit
+def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init,
+          tolerance, max_iter):
+    """Logarithm map by Newton shooting on the Gauss-frame initial vector v.
+
+    Residual: chart difference target - end(v), measured in metres with the metric
+    form at the target. Jacobian by forward differences (the integrator's noise,
+    ~rtol, over a 1e-7 relative step keeps it accurate to ~1e-5: fast linear
+    convergence). Backtracking when a step does not reduce the residual.
+    Returns (status, v, residual in metres, iterations).
+    """
+    D = np.empty((6, 3))
+    Fm = np.empty((3, 3))
+    Mm = np.empty((2, 2))
+    Km = np.empty((2, 2))
+    Tm = np.empty(2)
+    Gm = np.empty((2, 2, 2))
+    derivs(params, target[0], target[1], D)
+    forms_at(D, Fm, Mm, Km, Tm, Gm)
+    v = v_init.copy()
+    end = np.empty(3)
+    trial_end = np.empty(3)
+    r = np.empty(2)
+    r_trial = np.empty(2)
+    col = np.empty(2)
+    status = _geodesic_end(derivs, params, lower, upper, periodic, u0, v, rtol, atol, h_init, end)
+    if status != OK:
+        return status, v, np.inf, 0
+    _chart_residual(lower, upper, periodic, target, end, r)
+    norm = math.hypot(Mm[0, 0] * r[0] + Mm[0, 1] * r[1], Mm[1, 1] * r[1])
+    J = np.empty((2, 2))
+    vp = np.empty(2)
+    for it in range(max_iter):
+        if norm <= tolerance:
+            return OK, v, norm, it
+        step = 1e-7 * max(math.hypot(v[0], v[1]), 1e-3 * h_init)
+        for c in range(2):
+            vp[0], vp[1] = v[0], v[1]
+            vp[c] += step
+            status = _geodesic_end(derivs, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
+            if status != OK:
+                return status, v, norm, it
+            _chart_residual(lower, upper, periodic, trial_end, end, col)
+            # d(end)/dv_c; the residual's derivative is its negative.
+            J[0, c] = col[0] / step
+            J[1, c] = col[1] / step
+        det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+        if det == 0.0 or not math.isfinite(det):
+            return NOT_CONVERGED, v, norm, it
+        d0 = (J[1, 1] * r[0] - J[0, 1] * r[1]) / det
+        d1 = (-J[1, 0] * r[0] + J[0, 0] * r[1]) / det
+        lam = 1.0
+        improved = False
+        for _ in range(12):
+            vp[0] = v[0] + lam * d0
+            vp[1] = v[1] + lam * d1
+            status = _geodesic_end(derivs, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
+            if status == OK:
+                _chart_residual(lower, upper, periodic, target, trial_end, r_trial)
+                trial = math.hypot(Mm[0, 0] * r_trial[0] + Mm[0, 1] * r_trial[1], Mm[1, 1] * r_trial[1])
+                if trial < norm:
+                    v[0], v[1] = vp[0], vp[1]
+                    end[:] = trial_end
+                    r[:] = r_trial
+                    norm = trial
+                    improved = True
+                    break
+            lam *= 0.5
+        if not improved:
+            return NOT_CONVERGED, v, norm, it
+    return (OK if norm <= tolerance else NOT_CONVERGED), v, norm, max_iter

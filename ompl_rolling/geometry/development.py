@@ -1,0 +1,129 @@
+"""Development of a plane path onto a surface: the contact equations of rolling.
+
+Rolling the surface on the plane so that the contact point on the plane follows
+a path of straight segments and circular arcs makes the contact trace on the
+surface the *development* of that path: straight segments become unit-speed
+geodesics of the same length. This module is the one place that integrates the
+contact equations (ROLLING_MATH.md §2); geodesics, parallel transport and
+rolled trajectories are all built on :func:`develop`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError, NumericalFailure
+from . import _kernels
+from .surface import Surface
+
+#: Default relative accuracy of the integration. Chart coordinates, ψ and plane
+#: positions come out within about this much times the path length over the object
+#: size (measured against closed forms in the tests: 1e-10 at length ≈ size).
+DEFAULT_TOLERANCE = 1e-12
+
+#: Upper bound on integration steps per call, so a singular chart cannot hang a caller.
+MAX_STEPS = 2_000_000
+
+
+class DevelopmentFailed(NumericalFailure):
+    """The integration stopped early (left the chart domain, or a singularity)."""
+
+    def __init__(self, status: int, reached: np.ndarray, s_reached: float):
+        self.status = status
+        self.reached = reached
+        self.s_reached = s_reached
+        super().__init__(f"rolling stopped after {s_reached:.6g} m: {_kernels.STATUS_TEXT[status]} "
+                         f"(u = {np.round(reached[:2], 6).tolist()})")
+
+
+@dataclass(frozen=True)
+class Development:
+    """Samples of a developed path.
+
+    Attributes
+    ----------
+    s : (m,) arc length along the plane path, metres.
+    u : (m, 2) chart coordinates of the contact on the surface (periodic ones wrapped).
+    psi : (m,) angle ψ between the Gauss frames, radians (not wrapped: continuous).
+    x : (m, 2) contact point on the plane, metres.
+    segment_ends : (n,) row of the end of each segment (row 0 is the start).
+    """
+
+    s: np.ndarray
+    u: np.ndarray
+    psi: np.ndarray
+    x: np.ndarray
+    segment_ends: np.ndarray
+
+    @property
+    def final_u(self) -> np.ndarray:
+        return self.u[-1]
+
+    @property
+    def final_psi(self) -> float:
+        return float(self.psi[-1])
+
+    @property
+    def final_x(self) -> np.ndarray:
+        return self.x[-1]
+
+
+def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures=None, *,
+            tolerance: float = DEFAULT_TOLERANCE, max_step: float | None = None) -> Development:
+    """Roll ``surface`` from state (u0, x0, ψ0) along a plane path of arcs.
+
+    Parameters
+    ----------
+    surface : Surface
+    u0 : (2,) chart coordinates of the start contact (in the domain).
+    psi0 : float, radians.
+    x0 : (2,) start contact on the plane, metres.
+    headings : (n,) heading of each segment at its start, radians (from e1 to e2).
+    lengths : (n,) non-negative lengths, metres.
+    curvatures : (n,) signed plane curvatures, 1/metres (positive turns left); 0 by default.
+    tolerance : relative accuracy of the integrator.
+    max_step : if given, samples are returned at most this far apart (metres);
+        otherwise only the start and the segment ends.
+
+    Raises
+    ------
+    InvalidInputError : bad arguments.
+    DevelopmentFailed : the contact left the chart's regular domain, or a singularity.
+    """
+    u0 = np.asarray(u0, dtype=float)
+    x0 = np.asarray(x0, dtype=float)
+    surface.check_in_domain(u0, "u0")
+    if x0.shape != (2,) or not np.all(np.isfinite(x0)):
+        raise InvalidInputError("x0", x0.tolist(), "expected a finite plane point (x, y)")
+    if not np.isfinite(psi0):
+        raise InvalidInputError("psi0", psi0, "expected a finite angle")
+    headings = np.atleast_1d(np.asarray(headings, dtype=float))
+    lengths = np.atleast_1d(np.asarray(lengths, dtype=float))
+    curvatures = np.zeros_like(lengths) if curvatures is None else np.atleast_1d(np.asarray(curvatures, dtype=float))
+    if not (headings.ndim == 1 and headings.shape == lengths.shape == curvatures.shape):
+        raise InvalidInputError("segments", (headings.shape, lengths.shape, curvatures.shape),
+                                "headings, lengths and curvatures must be 1-D of equal length")
+    for name, values in (("heading", headings), ("length", lengths), ("curvature", curvatures)):
+        if not np.all(np.isfinite(values)):
+            raise InvalidInputError(f"segments.{name}", values.tolist(), "expected finite numbers")
+    if np.any(lengths < 0):
+        raise InvalidInputError("segments.length", lengths.tolist(), "expected non-negative lengths")
+    if not (tolerance > 0 and np.isfinite(tolerance)):
+        raise InvalidInputError("tolerance", tolerance, "expected a positive number")
+    record = max_step is not None
+    if record and not (max_step > 0 and np.isfinite(max_step)):
+        raise InvalidInputError("max_step", max_step, "expected a positive length")
+
+    y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
+    dom = surface.domain
+    status, y_end, samples, rows = _kernels.develop(
+        surface._derivs, surface._params, np.array(dom.lower), np.array(dom.upper),
+        np.array(dom.periodic), y0, headings, lengths, curvatures,
+        tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
+        float(max_step) if record else np.inf, record, MAX_STEPS)
+    if status != _kernels.OK:
+        raise DevelopmentFailed(status, y_end, float(samples[-1, 0]))
+    return Development(s=samples[:, 0], u=dom.wrap(samples[:, 1:3]), psi=samples[:, 3],
+                       x=samples[:, 4:6], segment_ends=rows)

@@ -1,0 +1,376 @@
+"""Smooth strictly convex surfaces given by a chart ``f: U ⊂ R² → R³`` (body frame).
+
+A surface *is* its chart: the Gauss frame, the Montana forms (metric ``M_o``,
+curvature ``K_o``, torsion ``T_o``), the Gaussian curvature and the Christoffel
+symbols all follow from the chart derivatives in one place
+(:func:`ompl_rolling.geometry._kernels.forms_at`). Built-in surfaces supply
+analytic derivatives; :class:`ParametricSurface` takes the chart alone and
+differentiates it with fourth-order finite differences.
+
+All point-wise methods are batched on leading axes: ``u`` has shape (..., 2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import njit
+
+from ..errors import ChartDomainError, InvalidInputError
+from . import _kernels
+
+
+@dataclass(frozen=True)
+class ChartDomain:
+    """Box ``lower < u < upper`` where the chart is regular.
+
+    A periodic coordinate (an angle) may leave the box during a motion; states
+    are reported wrapped into ``[lower, upper)``.
+    """
+
+    lower: tuple[float, float]
+    upper: tuple[float, float]
+    periodic: tuple[bool, bool] = (False, False)
+
+    @property
+    def period(self) -> np.ndarray:
+        return np.subtract(self.upper, self.lower)
+
+    def contains(self, u) -> np.ndarray:
+        """Whether each point of u (..., 2) is inside (periodic coordinates always are)."""
+        u = np.asarray(u, dtype=float)
+        inside = np.ones(u.shape[:-1], dtype=bool)
+        for c in range(2):
+            if not self.periodic[c]:
+                inside &= (u[..., c] > self.lower[c]) & (u[..., c] < self.upper[c])
+        return inside & np.all(np.isfinite(u), axis=-1)
+
+    def wrap(self, u) -> np.ndarray:
+        """u (..., 2) with periodic coordinates wrapped into [lower, upper)."""
+        u = np.array(u, dtype=float)
+        for c in range(2):
+            if self.periodic[c]:
+                u[..., c] = self.lower[c] + np.mod(u[..., c] - self.lower[c], self.period[c])
+        return u
+
+    def difference(self, u_to, u_from) -> np.ndarray:
+        """Coordinate difference u_to - u_from, the shorter way round for periodic ones."""
+        d = np.asarray(u_to, dtype=float) - np.asarray(u_from, dtype=float)
+        for c in range(2):
+            if self.periodic[c]:
+                p = self.period[c]
+                d[..., c] = d[..., c] - p * np.round(d[..., c] / p)
+        return d
+
+
+@dataclass(frozen=True)
+class SurfaceForms:
+    """Point-wise geometry of a surface, arrays with the leading shape of ``u``.
+
+    Attributes
+    ----------
+    point : (..., 3) ``f(u)``, body frame, metres.
+    frame : (..., 3, 3) Gauss frame as columns ``[x_o, y_o, z_o]`` (z_o outward).
+    metric : (..., 2, 2) metric form ``M_o`` (upper triangular), metres.
+    curvature : (..., 2, 2) curvature form ``K_o`` (symmetric), 1/metres.
+    torsion : (..., 2) torsion form ``T_o`` (a row), 1/metres.
+    gaussian_curvature : (...,) 1/metres².
+    christoffel : (..., 2, 2, 2) ``Γ^k_ij`` at ``[..., k, i, j]``.
+    """
+
+    point: np.ndarray
+    frame: np.ndarray
+    metric: np.ndarray
+    curvature: np.ndarray
+    torsion: np.ndarray
+    gaussian_curvature: np.ndarray
+    christoffel: np.ndarray
+
+
+class Surface:
+    """Base class: a chart given by a compiled derivative function.
+
+    Subclasses set ``domain`` (:class:`ChartDomain`), ``size`` (a characteristic
+    length: the largest distance of a surface point from the body origin, metres),
+    ``_derivs`` (a numba function ``derivs(params, u1, u2, D)`` filling the (6, 3)
+    block of ``f, f_u, f_v, f_uu, f_uv, f_vv``) and ``_params`` (float64 array).
+    The body origin must be inside the surface.
+    """
+
+    domain: ChartDomain
+    size: float
+    _derivs = None
+    _params: np.ndarray
+
+    # -- point-wise geometry -------------------------------------------------
+    def derivatives(self, u) -> np.ndarray:
+        """Chart derivatives (..., 6, 3): rows f, f_u, f_v, f_uu, f_uv, f_vv."""
+        u, shape = _flatten_points(u)
+        return _kernels.derivatives_batch(self._derivs, self._params, u).reshape(shape + (6, 3))
+
+    def forms(self, u) -> SurfaceForms:
+        """Frame, forms, curvature and Christoffel symbols at u (..., 2)."""
+        u, shape = _flatten_points(u)
+        P, F, M, K, T, KG, G = _kernels.forms_batch(self._derivs, self._params, u)
+        return SurfaceForms(P.reshape(shape + (3,)), F.reshape(shape + (3, 3)),
+                            M.reshape(shape + (2, 2)), K.reshape(shape + (2, 2)),
+                            T.reshape(shape + (2,)), KG.reshape(shape),
+                            G.reshape(shape + (2, 2, 2)))
+
+    def point(self, u) -> np.ndarray:
+        """Surface point f(u) (..., 3), body frame."""
+        return self.derivatives(u)[..., 0, :]
+
+    def frame(self, u) -> np.ndarray:
+        """Gauss frame (..., 3, 3), columns x_o, y_o, z_o."""
+        return self.forms(u).frame
+
+    def gaussian_curvature(self, u) -> np.ndarray:
+        return self.forms(u).gaussian_curvature
+
+    # -- the chart's domain --------------------------------------------------
+    def check_in_domain(self, u, field: str = "u") -> None:
+        """Raise :class:`ChartDomainError` unless every point of u is in the domain."""
+        u = np.asarray(u, dtype=float)
+        if u.shape[-1:] != (2,):
+            raise InvalidInputError(field, u.tolist(), "expected chart coordinates of shape (..., 2)")
+        if not np.all(self.domain.contains(u)):
+            raise ChartDomainError(field, np.round(u, 12).tolist(),
+                                   f"outside the chart domain {self.domain.lower} < u < {self.domain.upper}")
+
+    # -- the inverse of the Gauss map ------------------------------------------
+    def support_chart(self, normal, u_guess=None) -> np.ndarray:
+        """Chart point whose outward normal is ``normal`` (..., 3) (body frame).
+
+        On a strictly convex surface this is the support point in that direction:
+        the point that touches a plane with that outward normal, i.e. the contact of
+        a body resting with ``normal`` pointing down. Newton's method on
+        ``x_o·n = y_o·n = 0``, with ``d z_o = [x_o y_o] K_o M_o du``.
+        """
+        n = np.asarray(normal, dtype=float)
+        n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+        flat = n.reshape(-1, 3)
+        if u_guess is None:
+            grid = self._guess_grid()
+            points = self.point(grid)
+            u = grid[np.argmax(flat @ points.T, axis=1)]
+        else:
+            u = np.array(np.broadcast_to(u_guess, flat.shape[:-1] + (2,)), dtype=float)
+        for _ in range(50):
+            f = self.forms(u)
+            r = np.einsum("nji,nj->ni", f.frame[:, :, :2], flat)
+            du = np.linalg.solve(f.metric, np.linalg.solve(f.curvature, r[..., None]))[..., 0]
+            u = u + du
+            if np.all(np.abs(r) < 1e-15):
+                break
+        self.check_in_domain(u, "support point of the contact normal")
+        return self.domain.wrap(u).reshape(n.shape[:-1] + (2,))
+
+    def _guess_grid(self, n: int = 48) -> np.ndarray:
+        lo, hi = np.array(self.domain.lower), np.array(self.domain.upper)
+        margin = np.where(self.domain.periodic, 0.0, 0.5 / n) * (hi - lo)
+        a = np.linspace(lo[0] + margin[0], hi[0] - margin[0], n)
+        b = np.linspace(lo[1] + margin[1], hi[1] - margin[1], n)
+        return np.stack(np.meshgrid(a, b, indexing="ij"), axis=-1).reshape(-1, 2)
+
+
+def _flatten_points(u):
+    u = np.asarray(u, dtype=float)
+    if u.shape[-1:] != (2,):
+        raise InvalidInputError("u", u.shape, "expected chart coordinates of shape (..., 2)")
+    shape = u.shape[:-1]
+    return np.ascontiguousarray(u.reshape(-1, 2)), shape
+
+
+# ---------------------------------------------------------------------------
+# Ellipsoid and sphere
+# ---------------------------------------------------------------------------
+
+@njit(cache=True)
+def _ellipsoid_derivs(p, u1, u2, D):
+    # Latitude/longitude chart whose poles are the ends of the longest axis i:
+    # f = (A cos u1, B sin u1 cos u2, C sin u1 sin u2) on axes (i, j, k), cyclic.
+    A, B, C = p[0], p[1], p[2]
+    i = int(p[3])
+    j = (i + 1) % 3
+    k = (i + 2) % 3
+    s1, c1 = math.sin(u1), math.cos(u1)
+    s2, c2 = math.sin(u2), math.cos(u2)
+    D[0, i] = A * c1
+    D[0, j] = B * s1 * c2
+    D[0, k] = C * s1 * s2
+    D[1, i] = -A * s1
+    D[1, j] = B * c1 * c2
+    D[1, k] = C * c1 * s2
+    D[2, i] = 0.0
+    D[2, j] = -B * s1 * s2
+    D[2, k] = C * s1 * c2
+    for r in range(3):
+        D[3, r] = -D[0, r]
+    D[4, i] = 0.0
+    D[4, j] = -B * c1 * s2
+    D[4, k] = C * c1 * c2
+    D[5, i] = 0.0
+    D[5, j] = -B * s1 * c2
+    D[5, k] = -C * s1 * s2
+
+
+class Ellipsoid(Surface):
+    """Ellipsoid ``x²/a² + y²/b² + z²/c² = 1`` (a general triaxial one).
+
+    Chart: latitude/longitude with the poles at the ends of the *longest* axis
+    (axis i, the first of the largest): with (j, k) the next axes in cyclic order,
+    ``f(u1, u2)`` has components ``a_i cos u1``, ``a_j sin u1 cos u2``,
+    ``a_k sin u1 sin u2`` on axes (i, j, k). It is regular, with the outward normal
+    ``z_o = x_o × y_o``, everywhere but those two ends, so in particular around
+    both ends of the shortest axis, where an object usually rests. For the paper's
+    spheroid (0.15, 0.15, 0.10) the poles are on x and the resting points (0, 0, ∓c)
+    are ``u = (π/2, ∓π/2)``.
+
+    Domain: ``pole_margin < u1 < π - pole_margin``; ``u2`` is an angle, periodic
+    in [-π, π).
+    """
+
+    def __init__(self, semi_axes, pole_margin: float = 0.02):
+        axes = np.asarray(semi_axes, dtype=float)
+        if axes.shape != (3,) or not np.all(np.isfinite(axes)) or np.any(axes <= 0):
+            raise InvalidInputError("semi_axes", np.asarray(semi_axes).tolist(),
+                                    "expected three finite positive lengths")
+        if not 0 < pole_margin < 0.5:
+            raise InvalidInputError("pole_margin", pole_margin, "expected 0 < pole_margin < 0.5 rad")
+        self.semi_axes = tuple(float(a) for a in axes)
+        self.polar_axis = int(np.argmax(axes))
+        i = self.polar_axis
+        j, k = (i + 1) % 3, (i + 2) % 3
+        self._params = np.array([axes[i], axes[j], axes[k], float(i)])
+        self._derivs = _ellipsoid_derivs
+        self.size = float(axes.max())
+        self.domain = ChartDomain((pole_margin, -math.pi), (math.pi - pole_margin, math.pi), (False, True))
+
+    def __repr__(self) -> str:
+        return f"Ellipsoid(semi_axes={self.semi_axes})"
+
+    def support_chart(self, normal, u_guess=None) -> np.ndarray:
+        # Closed form: the support point is D n / sqrt(nᵀ D n), D = diag(a², b², c²).
+        n = np.asarray(normal, dtype=float)
+        q = n * np.square(self.semi_axes)
+        q = q / np.sqrt(np.sum(q * n, axis=-1, keepdims=True))
+        return self.chart_coordinates(q)
+
+    def chart_coordinates(self, q) -> np.ndarray:
+        """Inverse chart: u (..., 2) of surface points q (..., 3), body frame."""
+        i = self.polar_axis
+        j, k = (i + 1) % 3, (i + 2) % 3
+        e = np.asarray(q, dtype=float) / np.asarray(self.semi_axes)
+        u = np.stack([np.arctan2(np.hypot(e[..., j], e[..., k]), e[..., i]),
+                      np.arctan2(e[..., k], e[..., j])], axis=-1)
+        self.check_in_domain(u, "surface point")
+        return self.domain.wrap(u)
+
+
+class Sphere(Ellipsoid):
+    """Sphere of the given radius (the ellipsoid chart with equal axes, poles on x)."""
+
+    def __init__(self, radius: float, pole_margin: float = 0.02):
+        if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
+            raise InvalidInputError("radius", radius, "expected a finite positive length")
+        super().__init__((radius, radius, radius), pole_margin)
+        self.radius = float(radius)
+
+    def __repr__(self) -> str:
+        return f"Sphere(radius={self.radius})"
+
+
+# ---------------------------------------------------------------------------
+# A surface given by its chart alone
+# ---------------------------------------------------------------------------
+
+def _make_fd_derivs(chart, h1: float, h2: float):
+    """Derivative function of a compiled chart by fourth-order central differences.
+
+    Steps near (ε·360)^(1/6) of the coordinate scale balance truncation (h⁴) and
+    round-off (ε/h²) in the second derivatives: about 1e-10 relative error.
+    """
+
+    @njit
+    def derivs(p, u1, u2, D):
+        f0 = chart(u1, u2)
+        fp1 = chart(u1 + h1, u2)
+        fm1 = chart(u1 - h1, u2)
+        fp2 = chart(u1 + 2 * h1, u2)
+        fm2 = chart(u1 - 2 * h1, u2)
+        gp1 = chart(u1, u2 + h2)
+        gm1 = chart(u1, u2 - h2)
+        gp2 = chart(u1, u2 + 2 * h2)
+        gm2 = chart(u1, u2 - 2 * h2)
+        for r in range(3):
+            D[0, r] = f0[r]
+            D[1, r] = (8.0 * (fp1[r] - fm1[r]) - (fp2[r] - fm2[r])) / (12.0 * h1)
+            D[2, r] = (8.0 * (gp1[r] - gm1[r]) - (gp2[r] - gm2[r])) / (12.0 * h2)
+            D[3, r] = (16.0 * (fp1[r] + fm1[r]) - (fp2[r] + fm2[r]) - 30.0 * f0[r]) / (12.0 * h1 * h1)
+            D[5, r] = (16.0 * (gp1[r] + gm1[r]) - (gp2[r] + gm2[r]) - 30.0 * f0[r]) / (12.0 * h2 * h2)
+            D[4, r] = 0.0
+        # Mixed derivative: the 4th-order stencil applied in u2 to the u1-derivative.
+        weights = (-1.0, 8.0, -8.0, 1.0)
+        offsets = (2.0, 1.0, -1.0, -2.0)
+        for a in range(4):
+            for b in range(4):
+                fv = chart(u1 - offsets[a] * h1, u2 - offsets[b] * h2)
+                w = weights[a] * weights[b] / (144.0 * h1 * h2)
+                for r in range(3):
+                    D[4, r] += w * fv[r]
+
+    return derivs
+
+
+class ParametricSurface(Surface):
+    """A user-defined surface given by its chart alone.
+
+    Parameters
+    ----------
+    chart : callable ``chart(u1, u2) -> (x, y, z)``
+        Body-frame point of the surface, written with plain arithmetic and
+        ``math``/``numpy`` functions so that numba can compile it. Orient it so that
+        ``f_u1 × f_u2`` points outward (swap the coordinates if not).
+    domain : ChartDomain
+        Where the chart is regular; periodic coordinates must have the chart's period.
+    name : str
+        For messages.
+    fd_steps : (float, float), optional
+        Finite-difference steps; default 4e-3 × the domain width (periodic) or
+        2e-3 × the width, per coordinate.
+    """
+
+    def __init__(self, chart, domain: ChartDomain, name: str = "parametric", fd_steps=None):
+        if not isinstance(domain, ChartDomain):
+            raise InvalidInputError("domain", domain, "expected a ChartDomain")
+        width = np.subtract(domain.upper, domain.lower)
+        if not np.all(np.isfinite(width)) or np.any(width <= 0):
+            raise InvalidInputError("domain", (domain.lower, domain.upper), "expected lower < upper")
+        compiled = chart if isinstance(chart, numba.core.registry.CPUDispatcher) else njit(chart)
+        if fd_steps is None:
+            fd_steps = 6e-4 * width
+        h1, h2 = (float(h) for h in fd_steps)
+        self.name = name
+        self.domain = domain
+        self._params = np.zeros(1)
+        self._derivs = _make_fd_derivs(compiled, h1, h2)
+        try:
+            grid = self._guess_grid(24)
+            points = self.point(grid)
+        except numba.core.errors.TypingError as exc:
+            first = str(exc).strip().splitlines()[0]
+            raise InvalidInputError("chart", getattr(chart, "__name__", chart),
+                                    f"numba cannot compile it ({first})") from None
+        if not np.all(np.isfinite(points)):
+            raise InvalidInputError("chart", name, "returns non-finite points inside its domain")
+        self.size = float(np.max(np.linalg.norm(points, axis=-1)))
+        normals = self.forms(grid).frame[..., 2]
+        if np.mean(np.sum(normals * points, axis=-1) > 0) < 0.5:
+            raise InvalidInputError("chart", name, "f_u1 × f_u2 points inward; swap u1 and u2")
+
+    def __repr__(self) -> str:
+        return f"ParametricSurface({self.name!r})"

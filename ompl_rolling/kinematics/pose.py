@@ -1,0 +1,91 @@
+"""Rigid-body pose of the rolling object from its contact state, and back (ROLLING_MATH.md §3).
+
+A pose ``(R, t)`` maps body coordinates to world: ``y = R q + t``. With the Gauss
+frame ``F = [x_o y_o z_o]`` at the contact ``u`` and
+``W = [[cos ψ, -sin ψ, 0], [-sin ψ, -cos ψ, 0], [0, 0, -1]]``:
+``R = W Fᵀ`` and ``t = (x1, x2, 0) - R f(u)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..errors import InvalidInputError
+from ..geometry.surface import Surface
+
+
+def plane_frame(psi) -> np.ndarray:
+    """W(ψ) (..., 3, 3): maps the Gauss frame at the contact to the world (z_o to -e3)."""
+    psi = np.asarray(psi, dtype=float)
+    c, s = np.cos(psi), np.sin(psi)
+    W = np.zeros(psi.shape + (3, 3))
+    W[..., 0, 0] = c
+    W[..., 0, 1] = -s
+    W[..., 1, 0] = -s
+    W[..., 1, 1] = -c
+    W[..., 2, 2] = -1.0
+    return W
+
+
+def state_to_pose(surface: Surface, u, x, psi) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (R (..., 3, 3), t (..., 3)) of states with u (..., 2), x (..., 2), psi (...)."""
+    forms = surface.forms(u)
+    R = plane_frame(psi) @ np.swapaxes(forms.frame, -1, -2)
+    x = np.asarray(x, dtype=float)
+    plane_point = np.concatenate([x, np.zeros(x.shape[:-1] + (1,))], axis=-1)
+    t = plane_point - np.einsum("...ij,...j->...i", R, forms.point)
+    return R, t
+
+
+def contact_state(surface: Surface, R, contact) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """State (u, x, ψ) of the body with orientation R (..., 3, 3) resting on the plane
+    with its lowest point at the plane point ``contact`` (..., 2).
+
+    The contact on the body is its support point in the downward direction
+    ``Rᵀ(-e3)``; ψ follows from ``R x_o = (cos ψ, -sin ψ, 0)``.
+    """
+    R = np.asarray(R, dtype=float)
+    down = -R[..., 2, :]  # Rᵀ(-e3): the third row of R, negated
+    u = surface.support_chart(down)
+    x_world = np.einsum("...ij,...j->...i", R, surface.frame(u)[..., :, 0])
+    psi = np.arctan2(-x_world[..., 1], x_world[..., 0])
+    return u, np.array(contact, dtype=float), psi
+
+
+def pose_to_state(surface: Surface, R, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """State (u, x, ψ) of a resting pose; x is the world position of the body's lowest point."""
+    u, _, psi = contact_state(surface, R, np.zeros(np.shape(R)[:-2] + (2,)))
+    lowest = np.einsum("...ij,...j->...i", R, surface.point(u)) + np.asarray(t, dtype=float)
+    return u, lowest[..., :2], psi
+
+
+def resting_translation(surface: Surface, R, contact) -> np.ndarray:
+    """Translation t that puts the body with orientation R on the plane, touching it at ``contact``."""
+    u, x, psi = contact_state(surface, R, contact)
+    return state_to_pose(surface, u, x, psi)[1]
+
+
+def quaternion_to_matrix(q, field: str = "orientation") -> np.ndarray:
+    """Rotation matrix of a quaternion (x, y, z, w), body to world; it is normalised."""
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (4,) or not np.all(np.isfinite(q)):
+        raise InvalidInputError(field, np.asarray(q).tolist(), "expected a finite quaternion [x, y, z, w]")
+    norm = np.linalg.norm(q, axis=-1)
+    if np.any(norm < 1e-9):
+        raise InvalidInputError(field, q.tolist(), "quaternion of zero length")
+    return Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(q.shape[:-1] + (3, 3))
+
+
+def matrix_to_quaternion(R) -> np.ndarray:
+    """Quaternion (x, y, z, w) with w ≥ 0 of rotation matrices R (..., 3, 3)."""
+    R = np.asarray(R, dtype=float)
+    q = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat()
+    q *= np.where(q[:, 3:] < 0, -1.0, 1.0)
+    return q.reshape(R.shape[:-2] + (4,))
+
+
+def rotation_angle(R_a, R_b) -> np.ndarray:
+    """Angle (radians) of the rotation R_aᵀ R_b, robust near 0 and π."""
+    rel = np.swapaxes(np.asarray(R_a), -1, -2) @ np.asarray(R_b)
+    return np.linalg.norm(Rotation.from_matrix(rel.reshape(-1, 3, 3)).as_rotvec(), axis=-1).reshape(rel.shape[:-2])

@@ -1,0 +1,131 @@
+"""Rolled trajectories: integrate the contact equations along plane paths, with poses."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import InvalidInputError
+from ..geometry import _kernels
+from ..geometry.development import DEFAULT_TOLERANCE, DevelopmentFailed, develop
+from ..geometry.surface import Surface
+from .pose import state_to_pose
+
+
+@dataclass(frozen=True)
+class RollingState:
+    """Contact state p = (u, x, ψ) ∈ R² × R² × S¹ (ROLLING_MATH.md §1)."""
+
+    u: np.ndarray
+    x: np.ndarray
+    psi: float
+
+    @classmethod
+    def of(cls, u, x, psi) -> "RollingState":
+        u = np.array(u, dtype=float)
+        x = np.array(x, dtype=float)
+        for name, v in (("u", u), ("x", x)):
+            if v.shape != (2,) or not np.all(np.isfinite(v)):
+                raise InvalidInputError(f"state.{name}", np.asarray(v).tolist(), "expected two finite numbers")
+        if not np.isfinite(psi):
+            raise InvalidInputError("state.psi", psi, "expected a finite angle")
+        return cls(u, x, float(psi))
+
+
+@dataclass(frozen=True)
+class RolledPath:
+    """Dense samples of a rolling motion.
+
+    Attributes
+    ----------
+    surface : the rolling object.
+    s : (m,) arc length rolled on the plane, metres.
+    u : (m, 2), x : (m, 2), psi : (m,) the contact state at each sample.
+    segment_ends : (n,) sample row of each segment's end.
+    """
+
+    surface: Surface
+    s: np.ndarray
+    u: np.ndarray
+    x: np.ndarray
+    psi: np.ndarray
+    segment_ends: np.ndarray
+
+    @property
+    def final_state(self) -> RollingState:
+        return RollingState(self.u[-1].copy(), self.x[-1].copy(), float(self.psi[-1]))
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses (R (m, 3, 3), t (m, 3)) at every sample."""
+        return state_to_pose(self.surface, self.u, self.x, self.psi)
+
+
+def _segments_array(segments) -> np.ndarray:
+    seg = np.asarray(segments, dtype=float)
+    if seg.ndim != 2 or seg.shape[1] not in (2, 3):
+        raise InvalidInputError("segments", np.shape(segments),
+                                "expected rows (heading, length) or (heading, length, curvature)")
+    return seg
+
+
+def roll_path(surface: Surface, state: RollingState, segments, *, max_step: float | None = None,
+              tolerance: float = DEFAULT_TOLERANCE) -> RolledPath:
+    """Roll from ``state`` so that the plane contact follows ``segments``.
+
+    Parameters
+    ----------
+    segments : (n, 2) rows (heading, length) of a polyline, or (n, 3) rows
+        (heading at start, length, curvature) of straight segments and circular arcs;
+        radians, metres, 1/metres.
+    max_step : sample spacing bound in metres (default: size / 200).
+    """
+    seg = _segments_array(segments)
+    curv = seg[:, 2] if seg.shape[1] == 3 else None
+    if max_step is None:
+        max_step = surface.size / 200
+    dev = develop(surface, state.u, state.psi, state.x, seg[:, 0], seg[:, 1], curv,
+                  tolerance=tolerance, max_step=max_step)
+    return RolledPath(surface, dev.s, dev.u, dev.x, dev.psi, dev.segment_ends)
+
+
+def roll_polyline(surface: Surface, state: RollingState, segments, **kwargs) -> RolledPath:
+    """Roll along a plane polyline given as (heading, length) rows; see :func:`roll_path`."""
+    seg = _segments_array(segments)
+    if seg.shape[1] != 2:
+        raise InvalidInputError("segments", seg.shape, "a polyline has rows (heading, length)")
+    return roll_path(surface, state, seg, **kwargs)
+
+
+def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
+               samples: int = 200, tolerance: float = 1e-11) -> RolledPath:
+    """Roll along a general plane curve given by its heading ``heading(s)`` (radians)
+    at arc length s ∈ [0, length] (metres), with scipy's DOP853.
+
+    For paths of segments and arcs prefer :func:`roll_path` (compiled, faster).
+    """
+    if not (np.isfinite(length) and length > 0):
+        raise InvalidInputError("length", length, "expected a positive length")
+    surface.check_in_domain(state.u, "state.u")
+    D = np.empty((6, 3))
+    rate = np.empty(_kernels.STATE_SIZE)
+
+    def rhs(s, y):
+        surface._derivs(surface._params, y[0], y[1], D)
+        if not _kernels.contact_rates(D, y[2], float(heading(s)), rate):
+            raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, y.copy(), s)
+        return rate.copy()
+
+    y0 = np.array([*state.u, state.psi, *state.x])
+    s_eval = np.linspace(0.0, length, samples)
+    sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", t_eval=s_eval,
+                    rtol=tolerance, atol=tolerance * surface.size * 1e-2)
+    if not sol.success:
+        raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, sol.y[:, -1], float(sol.t[-1]))
+    u = sol.y[:2].T
+    if not np.all(surface.domain.contains(u)):
+        first = int(np.argmin(surface.domain.contains(u)))
+        raise DevelopmentFailed(_kernels.LEFT_DOMAIN, sol.y[:, first], float(sol.t[first]))
+    return RolledPath(surface, sol.t, surface.domain.wrap(u), sol.y[3:5].T, sol.y[2],
+                      np.array([samples - 1]))
