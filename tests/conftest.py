@@ -1,0 +1,43 @@
+import math
+
+import numpy as np
+import pytest
+
+from ompl_rolling.geometry.surface import Ellipsoid, Sphere
+
+#: The paper's oblate spheroid (principal axes 30, 30, 20 cm) and a triaxial ellipsoid.
+PAPER_SPHEROID = (0.15, 0.15, 0.10)
+TRIAXIAL = (0.12, 0.09, 0.06)
+
+
+@pytest.fixture(scope="session")
+def sphere():
+    return Sphere(0.1)
+
+
+@pytest.fixture(scope="session")
+def spheroid():
+    return Ellipsoid(PAPER_SPHEROID)
+
+
+@pytest.fixture(scope="session")
+def triaxial():
+    return Ellipsoid(TRIAXIAL)
+
+
+@pytest.fixture(scope="session", params=["sphere", "spheroid", "triaxial"])
+def surface(request):
+    return request.getfixturevalue(request.param)
+
+
+def bottom_of(surface) -> np.ndarray:
+    """Chart point of the lowest point when resting on the -z end of the body z axis."""
+    return surface.support_chart(np.array([0.0, 0.0, -1.0]))
+
+
+def random_interior_points(surface, n, rng, margin=0.3):
+    """Chart points well inside the domain (at least ``margin`` rad from the poles)."""
+    lo, hi = surface.domain.lower, surface.domain.upper
+    u1 = rng.uniform(lo[0] + margin, hi[0] - margin, n)
+    u2 = rng.uniform(-math.pi, math.pi, n)
+    return np.stack([u1, u2], axis=-1)

@@ -1,0 +1,161 @@
+"""Rolling along plane paths against closed forms and independent quadratures."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from ompl_rolling.geometry.geodesics import exp_map, log_map
+from ompl_rolling.kinematics.pose import rotation_angle
+from ompl_rolling.kinematics.rolling import RollingState, roll_curve, roll_path, roll_polyline
+
+from conftest import bottom_of
+
+
+def lambert_quadrilateral(r, rho, theta):
+    """Plane trace of the sphere's geodesic quadrilateral R(θ, ρ), closed form (ROLLING_MATH §4)."""
+    phi = math.pi / 2 + math.asin(math.sin(rho / r) ** 2)
+    rho1 = r * math.atan(math.sin(rho / r))
+    segments = [[theta, rho], [theta + math.pi / 2, rho1], [theta + 1.5 * math.pi - phi, rho1], [theta - phi, rho]]
+    return phi, rho1, segments
+
+
+def test_sphere_roll_turns_by_length_over_radius(sphere):
+    state = RollingState.of(bottom_of(sphere), [0.3, -0.2], 0.4)
+    heading, length = 0.7, 0.25
+    path = roll_polyline(sphere, state, [[heading, length]])
+    R, t = path.poses()
+    rotvec = Rotation.from_matrix(R[-1] @ R[0].T).as_rotvec()
+    assert np.linalg.norm(rotvec) == pytest.approx(length / 0.1, abs=1e-10)
+    # Rolling towards the heading turns the ball about the horizontal axis e3 × heading.
+    axis = np.cross([0, 0, 1], [math.cos(heading), math.sin(heading), 0])
+    np.testing.assert_allclose(rotvec / np.linalg.norm(rotvec), axis, atol=1e-12)
+    np.testing.assert_allclose(t[-1] - t[0], length * np.array([math.cos(heading), math.sin(heading), 0]), atol=1e-12)
+    np.testing.assert_allclose(path.x[-1], state.x + length * np.array([math.cos(heading), math.sin(heading)]), atol=1e-14)
+
+
+def test_lambert_quadrilateral_on_the_sphere(sphere):
+    phi, rho1, segments = lambert_quadrilateral(0.1, 0.04, 0.3)
+    assert phi - math.pi / 2 == pytest.approx(0.1522340, abs=5e-8)
+    assert rho1 == pytest.approx(0.0371351, abs=5e-8)
+    state = RollingState.of(bottom_of(sphere), [0.0, 0.0], 0.0)
+    end = roll_polyline(sphere, state, segments).final_state
+    # The contact returns to its start and ψ changes by φ - π/2 (left-turning loop).
+    np.testing.assert_allclose(sphere.point(end.u), sphere.point(state.u), atol=1e-12)
+    assert end.psi - state.psi == pytest.approx(phi - math.pi / 2, abs=1e-11)
+
+
+def _geodesic_polygon(surface, vertices):
+    """Plane polyline whose development is the closed geodesic polygon through ``vertices``."""
+    segments, psi = [], 0.0
+    for a, b in zip(vertices, vertices[1:] + vertices[:1]):
+        g = log_map(surface, a, b)
+        segments.append([-g.direction - psi, g.length])  # β = -α - ψ at the start of the side
+        psi += g.holonomy
+    return segments
+
+
+def _gauss_map_solid_angle(normals):
+    """Solid angle enclosed by a closed curve of unit normals: fan of spherical triangles."""
+    c = normals.mean(axis=0)
+    c /= np.linalg.norm(c)
+    a, b = normals, np.roll(normals, -1, axis=0)
+    # Van Oosterom–Strackee: tan(Ω/2) = c·(a×b) / (1 + c·a + c·b + a·b)
+    num = np.einsum("j,nj->n", c, np.cross(a, b))
+    den = 1 + a @ c + b @ c + np.sum(a * b, axis=1)
+    return float(np.sum(2 * np.arctan2(num, den)))
+
+
+def _chart_quadrature_of_curvature(surface, axes, boundary):
+    """∫∫ K dA over the chart region inside ``boundary`` (m, 2), with K from the ellipsoid's
+    closed form and dA = |f_u × f_v| from central differences of the chart points: a fan of
+    triangles from the centroid, Gauss–Legendre in the Duffy square of each."""
+    c = boundary.mean(axis=0)
+    p, q = boundary, np.roll(boundary, -1, axis=0)
+    xs, ws = np.polynomial.legendre.leggauss(8)
+    s, ws_s = (xs + 1) / 2, ws / 2
+    ts, ws_t = np.array([0.5 - 0.5 / math.sqrt(3), 0.5 + 0.5 / math.sqrt(3)]), np.array([0.5, 0.5])
+    S, Tt = np.meshgrid(s, ts, indexing="ij")
+    W = np.outer(ws_s, ws_t) * S  # Duffy Jacobian factor s
+    pts = c + S[None, :, :, None] * ((p - c)[:, None, None, :] + Tt[None, :, :, None] * (q - p)[:, None, None, :])
+    e, f = p - c, q - p
+    det = np.abs(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0])
+    h = 1e-6
+    fu = (surface.point(pts + [h, 0]) - surface.point(pts - [h, 0])) / (2 * h)
+    fv = (surface.point(pts + [0, h]) - surface.point(pts - [0, h])) / (2 * h)
+    area_element = np.linalg.norm(np.cross(fu, fv), axis=-1)
+    x = surface.point(pts)
+    a = np.asarray(axes)
+    K = 1.0 / (np.prod(a) ** 2 * np.sum(x ** 2 / a ** 4, axis=-1) ** 2)
+    return float(np.sum(det[:, None, None] * W * K * area_element))
+
+
+@pytest.mark.parametrize("name", ["spheroid", "triaxial"])
+def test_gauss_bonnet_holonomy_of_closed_loops(name, request):
+    """Rolling a closed geodesic polygon changes ψ by the integral of K over the enclosed region."""
+    surface = request.getfixturevalue(name)
+    axes = surface.semi_axes
+    base = surface.support_chart([0.3, -0.2, -1.0])
+    vertices = [base, exp_map(surface, base, 0.2, 0.06).end, exp_map(surface, base, 1.5, 0.05).end,
+                exp_map(surface, base, 2.8, 0.04).end]
+    segments = _geodesic_polygon(surface, vertices)
+    state = RollingState.of(base, [0.0, 0.0], 0.0)
+    path = roll_polyline(surface, state, segments, max_step=2e-5)
+    np.testing.assert_allclose(surface.point(path.u[-1]), surface.point(base), atol=1e-12)
+    holonomy = abs(path.psi[-1] - path.psi[0])
+    # Independent 1: the solid angle of the Gauss image of the loop (closed-form normals ∝ D⁻¹p).
+    p = surface.point(path.u[:-1])
+    normals = p / np.square(axes)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    solid_angle = abs(_gauss_map_solid_angle(normals))
+    print(f"{name}: holonomy {holonomy:.12f}, solid angle {solid_angle:.12f}", end=" ")
+    assert solid_angle == pytest.approx(holonomy, rel=1e-7)
+    # Independent 2: quadrature of the closed-form K over the chart region (chord error ~ (h κ)² ≲ 1e-7).
+    integral = _chart_quadrature_of_curvature(surface, axes, path.u[:-1])
+    print(f"quadrature {integral:.12f}")
+    assert integral == pytest.approx(holonomy, rel=1e-7)
+    assert holonomy > 0.01  # a loop that actually encloses curvature
+
+
+def test_arcs_agree_with_the_general_curve_integrator(triaxial):
+    """The compiled path of arcs and scipy's DOP853 on a heading function agree."""
+    state = RollingState.of(triaxial.support_chart([0.2, 0.1, -1.0]), [0.1, 0.2], 0.5)
+    segments = [[0.3, 0.05, 12.0], [0.9, 0.04, -20.0]]
+    arcs = roll_path(triaxial, state, segments).final_state
+
+    def heading(s):
+        return 0.3 + 12.0 * s if s <= 0.05 else 0.9 - 20.0 * (s - 0.05)
+
+    curve = roll_curve(triaxial, state, heading, 0.05, samples=2).final_state
+    first = roll_path(triaxial, state, segments[:1]).final_state
+    np.testing.assert_allclose(curve.u, first.u, atol=1e-10)
+    np.testing.assert_allclose(curve.x, first.x, atol=1e-11)
+    assert curve.psi == pytest.approx(first.psi, abs=1e-10)
+    # The plane trace of an arc is a circle of radius 1/κ.
+    x = np.array(state.x)
+    for a0, length, k in segments:
+        x = x + np.array([math.sin(a0 + k * length) - math.sin(a0), math.cos(a0) - math.cos(a0 + k * length)]) / k
+    np.testing.assert_allclose(arcs.x, x, atol=1e-12)
+
+
+def test_integration_accuracy_converges(spheroid):
+    """The default tolerance is within 1e-10 × size of a much tighter integration."""
+    state = RollingState.of(bottom_of(spheroid), [0.0, 0.0], 0.0)
+    segments = [[0.1, 0.1], [1.7, 0.08], [3.0, 0.12], [-1.9, 0.09]]
+    a = roll_polyline(spheroid, state, segments).final_state
+    b = roll_polyline(spheroid, state, segments, tolerance=1e-14).final_state
+    R_a = roll_polyline(spheroid, state, segments).poses()[0][-1]
+    R_b = roll_polyline(spheroid, state, segments, tolerance=1e-14).poses()[0][-1]
+    assert np.max(np.abs(spheroid.point(a.u) - spheroid.point(b.u))) < 1e-10 * spheroid.size
+    assert abs(a.psi - b.psi) < 1e-10
+    assert rotation_angle(R_a, R_b) < 1e-10
+
+
+def test_samples_are_dense_and_include_segment_ends(spheroid):
+    state = RollingState.of(bottom_of(spheroid), [0.0, 0.0], 0.0)
+    segments = [[0.0, 0.01], [2.0, 0.0173], [4.0, 0.004]]
+    path = roll_polyline(spheroid, state, segments, max_step=1e-3)
+    assert np.max(np.diff(path.s)) <= 1e-3 + 1e-15
+    np.testing.assert_allclose(path.s[path.segment_ends], np.cumsum([0.01, 0.0173, 0.004]), atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(np.diff(path.x, axis=0), axis=1), np.diff(path.s), atol=1e-14)
