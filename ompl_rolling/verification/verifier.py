@@ -1,0 +1,526 @@
+"""First-principles checks of a sampled rolling trajectory (ROLLING_MATH §7).
+
+The checks use only rigid-body poses ``(R, t)`` (body to world,
+``y = R q + t``) and the body's support function: no surface chart, Gauss
+frame or contact equation. They are meant to test the code that uses those.
+
+Checks
+------
+``resting``
+    The lowest body point, at height ``t_z − h(Rᵀ(−e3))``, is on z = 0.
+``contact``
+    The reported contact is the xy of that lowest point.
+``no_slip``
+    For each step, the body point in contact at the screw midpoint of the two
+    poses is moved by the step; its *horizontal* displacement, minus the
+    pure-rolling cusp term ``−(1/24) r × (r × Δc)`` (``r`` the step's rotation
+    vector, ``Δc`` the contact step), is compared with the contact step length.
+    See :func:`slip_residuals` for why this is O(h⁵) for pure rolling.
+``no_spin``
+    ``Σ |r_z| / Σ |r|`` over the incremental world rotation vectors.
+``sampling``
+    Contact steps at most ``body.size / 100``, unless certified by clearance.
+``obstacles``
+    Every sample is collision free and every step is certified by clearance or
+    dense.
+``start_position``, ``start_orientation``, ``goal_position``, ``goal_orientation``
+    Distances of the first / last sample from the requested start / goal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import OmplRollingError
+from .bodies import ConvexBody
+
+__all__ = [
+    "Check",
+    "ObstacleDistance",
+    "VerificationInputError",
+    "VerificationReport",
+    "rotation_angle",
+    "rotation_exp",
+    "rotation_log",
+    "slip_residuals",
+    "verify_trajectory",
+]
+
+
+class VerificationInputError(OmplRollingError, ValueError):
+    """A trajectory handed to the verifier is malformed (shape, NaN, not a rotation)."""
+
+
+@runtime_checkable
+class ObstacleDistance(Protocol):
+    """Obstacles as seen by the verifier."""
+
+    def distance(self, R: np.ndarray, t: np.ndarray) -> float:
+        """Minimum distance (m) between the body at pose ``(R, t)`` and the obstacles.
+
+        Must be ``≤ 0`` in contact or penetration (a signed distance is best,
+        but any value ``≤ 0`` there is enough).
+        """
+        ...
+
+
+# --------------------------------------------------------------------------- SO(3)
+
+
+def _quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) as (w, x, y, z), w ≥ 0, from rotations (..., 3, 3).
+
+    Shepperd's method: divide by the largest of the four candidate pivots,
+    which keeps full precision for every angle including π.
+    """
+    m = R
+    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
+    tr = m00 + m11 + m22
+    piv = np.stack([1.0 + tr, 1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22], -1)
+    k = np.argmax(piv, axis=-1)
+    a = 0.5 * np.sqrt(np.maximum(np.take_along_axis(piv, k[..., None], -1)[..., 0], 0.0))
+    f = 0.25 / a
+    d21, d02, d10 = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
+    s01, s02, s12 = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
+    cand = np.stack(
+        [
+            np.stack([a, d21 * f, d02 * f, d10 * f], -1),
+            np.stack([d21 * f, a, s01 * f, s02 * f], -1),
+            np.stack([d02 * f, s01 * f, a, s12 * f], -1),
+            np.stack([d10 * f, s02 * f, s12 * f, a], -1),
+        ],
+        -2,
+    )
+    q = np.take_along_axis(cand, k[..., None, None], -2)[..., 0, :]
+    q = q * np.where(q[..., :1] < 0.0, -1.0, 1.0)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector of rotation matrices (the SO(3) logarithm).
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Axis times angle, angle in [0, π] (rad). Accurate to ~1e-16 absolute
+        for small angles.
+    """
+    q = _quaternion_from_matrix(np.asarray(R, dtype=float))
+    w, v = q[..., 0], q[..., 1:]
+    nv = np.linalg.norm(v, axis=-1)
+    angle = 2.0 * np.arctan2(nv, w)
+    small = nv < 1e-8
+    # angle / |v| → 2/w (1 + O(|v|²)) as |v| → 0; w ≈ 1 there.
+    scale = np.where(small, 2.0 / np.where(small, w, 1.0), angle / np.where(small, 1.0, nv))
+    return v * scale[..., None]
+
+
+def rotation_exp(r: np.ndarray) -> np.ndarray:
+    """Rotation matrices from rotation vectors (Rodrigues).
+
+    Parameters
+    ----------
+    r : array_like, shape (..., 3)
+        Axis times angle (rad).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    r = np.asarray(r, dtype=float)
+    th = np.linalg.norm(r, axis=-1)[..., None, None]
+    k = np.zeros(r.shape[:-1] + (3, 3))
+    k[..., 0, 1], k[..., 0, 2], k[..., 1, 2] = -r[..., 2], r[..., 1], -r[..., 0]
+    k = k - np.swapaxes(k, -1, -2)
+    small = th < 1e-6
+    ths = np.where(small, 1.0, th)
+    # Series below 1e-6 rad: the closed forms lose digits to cancellation there.
+    a = np.where(small, 1.0 - th**2 / 6.0, np.sin(ths) / ths)
+    b = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(ths)) / ths**2)
+    return np.eye(3) + a * k + b * (k @ k)
+
+
+def rotation_angle(R: np.ndarray) -> np.ndarray:
+    """Rotation angle(s) in [0, π] (rad) of rotation matrices (..., 3, 3)."""
+    return np.linalg.norm(rotation_log(R), axis=-1)
+
+
+# --------------------------------------------------------------------------- report
+
+
+@dataclass(frozen=True)
+class Check:
+    """Outcome of one check.
+
+    Attributes
+    ----------
+    name : str
+    passed : bool
+    value : float
+        The measured quantity (units as in ``detail``).
+    limit : float
+        The bound it is compared with.
+    detail : str
+        One line saying what was measured.
+    index : int or None
+        First offending sample (or step ``i``: samples ``i → i+1``), if any.
+    """
+
+    name: str
+    passed: bool
+    value: float
+    limit: float
+    detail: str = ""
+    index: int | None = None
+
+    def line(self) -> str:
+        """One line: name, status, value, limit, index and detail."""
+        status = "ok  " if self.passed else "FAIL"
+        where = "" if self.index is None else f" at {self.index}"
+        return f"{status} {self.name}: {self.value:.3e} (limit {self.limit:.3e}){where}; {self.detail}"
+
+
+@dataclass(frozen=True)
+class VerificationReport:
+    """All checks run on one trajectory.
+
+    Attributes
+    ----------
+    checks : tuple of Check
+    """
+
+    checks: tuple[Check, ...]
+
+    @property
+    def ok(self) -> bool:
+        """True when every check passed."""
+        return all(c.passed for c in self.checks)
+
+    @property
+    def failures(self) -> list[str]:
+        """One line per failed check, naming it, its value and its limit."""
+        return [c.line()[5:] for c in self.checks if not c.passed]
+
+    def __getitem__(self, name: str) -> Check:
+        for c in self.checks:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    def __contains__(self, name: object) -> bool:
+        return any(c.name == name for c in self.checks)
+
+    def summary(self) -> str:
+        """Short multi-line text: verdict, then one line per check."""
+        n_fail = sum(not c.passed for c in self.checks)
+        head = (
+            f"trajectory verification: OK ({len(self.checks)} checks)"
+            if n_fail == 0
+            else f"trajectory verification: {n_fail} of {len(self.checks)} checks FAILED"
+        )
+        return "\n".join([head] + ["  " + c.line() for c in self.checks])
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _array(name: str, value, shape: tuple) -> np.ndarray:
+    """Float array with the given shape (None = any length, shared N checked by caller)."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise VerificationInputError(f"{name}: expected a numeric array, got {type(value).__name__}") from exc
+    if a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape)):
+        want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+        raise VerificationInputError(f"{name}: expected shape {want}, got {a.shape}")
+    bad = np.argwhere(~np.isfinite(a))
+    if bad.size:
+        idx = tuple(int(i) for i in bad[0])
+        raise VerificationInputError(f"{name}: non-finite value {float(a[idx])!r} at index {idx}")
+    return a
+
+
+def _rotations(name: str, R: np.ndarray, tol: float = 1e-6) -> None:
+    dev = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
+    det = np.linalg.det(R)
+    bad = np.flatnonzero(np.atleast_1d((dev > tol) | (det <= 0.0)))
+    if bad.size:
+        i = int(bad[0])
+        d = np.atleast_1d(dev)[i]
+        where = f"[{i}]" if R.ndim == 3 else ""
+        raise VerificationInputError(
+            f"{name}{where}: not a rotation (|RᵀR − I| = {d:.3g}, det = {np.atleast_1d(det)[i]:.3g})"
+        )
+
+
+def _tolerance(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise VerificationInputError(f"{name}: expected a positive number, got {value!r}") from exc
+    if not (np.isfinite(v) and v > 0.0):
+        raise VerificationInputError(f"{name}: expected a positive number, got {value!r}")
+    return v
+
+
+def _pose_target(name: str, value) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        R, xy = value
+    except (TypeError, ValueError) as exc:
+        raise VerificationInputError(f"{name}: expected a pair (R (3, 3), contact_xy (2,)), got {value!r}") from exc
+    R = _array(f"{name}.R", R, (3, 3))
+    _rotations(f"{name}.R", R)
+    return R, _array(f"{name}.contact", xy, (2,))
+
+
+# --------------------------------------------------------------------------- measurements
+
+
+def slip_residuals(body: ConvexBody, R: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Horizontal slip of the contact material point over each step.
+
+    Parameters
+    ----------
+    body : ConvexBody
+    R : ndarray, shape (N, 3, 3)
+    t : ndarray, shape (N, 3)
+
+    Returns
+    -------
+    residual : ndarray, shape (N-1,)
+        Horizontal slip displacement per step (m).
+    step : ndarray, shape (N-1,)
+        Length of the contact step on the plane (m).
+
+    Notes
+    -----
+    For step ``i`` let ``r = log(R1 R0ᵀ)`` and ``R_m = exp(r/2) R0`` (the
+    rotation of the screw midpoint of the two poses; its translation does not
+    matter here) and ``q`` the body point in contact at ``R_m``. For pure
+    rolling the material point ``y(τ)`` that touches at ``τ = 0`` satisfies
+    ``ẏ = ω × (y − c)``, so ``ẏ(0) = 0``, ``ÿ(0) = −ω × w`` (vertical) and
+    ``y⃛(0) = −2 ω̇ × w − ω × (ω × w) − ω × ẇ``, whose horizontal part is
+    ``−ω × (ω × w)`` (``ω, ω̇, w, ẇ`` are horizontal). Over a step centred on
+    the touch the even terms cancel, and the horizontal displacement is
+    ``−(1/24) r × (r × Δc) + O(h⁵)``. Picking ``q`` at the screw rather than
+    the time midpoint moves the touch by O(h²), which changes the horizontal
+    displacement by O(h⁵) only because ``ÿ(0)`` is vertical. So the
+    pure-rolling residual is O(h⁵) while a slip fraction σ gives ``σ h``.
+    Vertical displacement is left to the resting check: the contact point of
+    a body that stays on the plane has no vertical velocity.
+    """
+    R0, R1, t0, t1 = R[:-1], R[1:], t[:-1], t[1:]
+    r = rotation_log(R1 @ np.swapaxes(R0, -1, -2))
+    R_mid = rotation_exp(0.5 * r) @ R0
+    q, _ = body.support(-R_mid[:, 2, :])
+    disp = np.einsum("nij,nj->ni", R1 - R0, q) + (t1 - t0)
+    low, _ = body.support(-R[:, 2, :])
+    c = np.einsum("nij,nj->ni", R, low) + t
+    dc = c[1:] - c[:-1]
+    dc[:, 2] = 0.0
+    cusp = -np.cross(r, np.cross(r, dc)) / 24.0
+    residual = np.linalg.norm(disp[:, :2] - cusp[:, :2], axis=-1)
+    return residual, np.linalg.norm(dc[:, :2], axis=-1)
+
+
+def verify_trajectory(
+    body: ConvexBody,
+    R: np.ndarray,
+    t: np.ndarray,
+    contact: np.ndarray,
+    *,
+    start: tuple[np.ndarray, np.ndarray] | None = None,
+    goal: tuple[np.ndarray, np.ndarray] | None = None,
+    position_tolerance: float = 1e-3,
+    orientation_tolerance: float = 1e-3,
+    obstacles: ObstacleDistance | None = None,
+    rest_tolerance: float | None = None,
+    slip_tolerance: float = 1e-4,
+    spin_tolerance: float = 1e-4,
+) -> VerificationReport:
+    """Check a sampled trajectory of a body rolling on z = 0 from first principles.
+
+    Parameters
+    ----------
+    body : ConvexBody
+        Support function of the body (body frame origin inside the body).
+    R : array_like, shape (N, 3, 3)
+        Orientations, body to world (rotations within 1e-6).
+    t : array_like, shape (N, 3)
+        Positions of the body-frame origin (m).
+    contact : array_like, shape (N, 2)
+        Reported contact points on the plane (m).
+    start, goal : (R (3, 3), contact_xy (2,)), optional
+        Requested first / last pose, as an orientation and a plane contact point.
+    position_tolerance : float
+        Bound on the start/goal contact-point error (m).
+    orientation_tolerance : float
+        Bound on the start/goal rotation angle error (rad).
+    obstacles : ObstacleDistance, optional
+        Object with ``distance(R, t) -> float``; enables the ``obstacles``
+        check and lets clearance certify coarse steps in ``sampling``.
+    rest_tolerance : float, optional
+        Bound on the lowest point's height and on the contact error (m);
+        default ``1e-9 * body.size``.
+    slip_tolerance : float
+        Bound on the per-step slip ratio (dimensionless).
+    spin_tolerance : float
+        Bound on ``Σ|r_z| / Σ|r|`` (dimensionless).
+
+    Returns
+    -------
+    VerificationReport
+
+    Raises
+    ------
+    VerificationInputError
+        Mismatched shapes, non-finite values, non-rotations, bad tolerances.
+
+    Notes
+    -----
+    Step quantities use consecutive samples, so the slip and spin ratios are
+    only meaningful for dense samples (contact steps of the order of 1 mm on
+    a 0.1 m body): pure rolling gives a slip ratio O((h/ρ)⁴) and a spin ratio
+    O(h² |ω̇|) (Magnus commutator), ρ the smallest radius of curvature.
+    Steps whose contact moves less than ``1e-6 * body.size`` are measured
+    against that floor instead of their own length, so slipping on the spot
+    still fails. The obstacle certificate bounds every body point's motion by
+    ``|Δt| + θ · bounding_radius`` (θ the step's rotation angle), which holds
+    for the interpolation "t linear, R along the geodesic"; for a dense step it
+    relies on the sampling alone, as ROLLING_MATH §7 prescribes.
+    """
+    R = _array("R", R, (None, 3, 3))
+    n = R.shape[0]
+    if n == 0:
+        raise VerificationInputError("R: expected at least one sample, got 0")
+    t = _array("t", t, (None, 3))
+    contact = _array("contact", contact, (None, 2))
+    for name, a in (("t", t), ("contact", contact)):
+        if a.shape[0] != n:
+            raise VerificationInputError(f"{name}: expected {n} samples (as R), got {a.shape[0]}")
+    _rotations("R", R)
+    size = float(body.size)
+    rest_tol = 1e-9 * size if rest_tolerance is None else _tolerance("rest_tolerance", rest_tolerance)
+    position_tolerance = _tolerance("position_tolerance", position_tolerance)
+    orientation_tolerance = _tolerance("orientation_tolerance", orientation_tolerance)
+    slip_tolerance = _tolerance("slip_tolerance", slip_tolerance)
+    spin_tolerance = _tolerance("spin_tolerance", spin_tolerance)
+    start_t = None if start is None else _pose_target("start", start)
+    goal_t = None if goal is None else _pose_target("goal", goal)
+    if obstacles is not None and not callable(getattr(obstacles, "distance", None)):
+        raise VerificationInputError(
+            f"obstacles: expected an object with distance(R, t), got {type(obstacles).__name__}"
+        )
+
+    checks: list[Check] = []
+
+    # resting and contact ------------------------------------------------------
+    q_low, h_low = body.support(-R[:, 2, :])
+    low = np.einsum("nij,nj->ni", R, q_low) + t
+    z_low = t[:, 2] - h_low  # = low[:, 2], written as the support-function identity
+    i_z = int(np.argmax(np.abs(z_low)))
+    checks.append(Check(
+        "resting", bool(np.all(np.abs(z_low) <= rest_tol)), float(abs(z_low[i_z])), rest_tol,
+        f"max |z| of the lowest body point (m); min z = {z_low.min():.3e}",
+        i_z if abs(z_low[i_z]) > rest_tol else None,
+    ))
+    c_err = np.linalg.norm(contact - low[:, :2], axis=-1)
+    i_c = int(np.argmax(c_err))
+    checks.append(Check(
+        "contact", bool(c_err[i_c] <= rest_tol), float(c_err[i_c]), rest_tol,
+        "max distance of the reported contact from the lowest body point (m)",
+        i_c if c_err[i_c] > rest_tol else None,
+    ))
+
+    # step quantities -----------------------------------------------------------
+    if n >= 2:
+        r = rotation_log(R[1:] @ np.swapaxes(R[:-1], -1, -2))
+        theta = np.linalg.norm(r, axis=-1)
+        residual, step = slip_residuals(body, R, t)
+    else:
+        r = np.zeros((0, 3))
+        theta = residual = step = np.zeros(0)
+
+    floor = 1e-6 * size
+    ratio = residual / np.maximum(step, floor)
+    i_s = int(np.argmax(ratio)) if ratio.size else None
+    max_ratio = float(ratio[i_s]) if ratio.size else 0.0
+    sum_ratio = float(residual.sum() / max(step.sum(), floor)) if ratio.size else 0.0
+    checks.append(Check(
+        "no_slip", max_ratio <= slip_tolerance, max_ratio, slip_tolerance,
+        f"max over steps of horizontal slip / contact step; sum ratio = {sum_ratio:.3e}; "
+        f"{int(np.sum(step < floor))} steps below the {floor:.1e} m floor",
+        i_s if max_ratio > slip_tolerance else None,
+    ))
+
+    total = float(theta.sum())
+    spin = float(np.abs(r[:, 2]).sum() / total) if total > 0.0 else 0.0
+    per_step = np.abs(r[:, 2]) / np.maximum(theta, 1e-300)
+    i_sp = int(np.argmax(per_step)) if per_step.size else None
+    checks.append(Check(
+        "no_spin", spin <= spin_tolerance, spin, spin_tolerance,
+        f"Σ|r_z| / Σ|r| over {len(theta)} steps, total rotation {total:.4g} rad; "
+        f"max per step {per_step.max() if per_step.size else 0.0:.3e}",
+        i_sp if spin > spin_tolerance else None,
+    ))
+
+    # obstacles (needed before sampling: clearance may certify coarse steps) ------
+    # Steps are differences of sampled positions: allow their round-off, so that
+    # sampling at exactly size/100 counts as dense.
+    dense = step <= size / 100.0 * (1.0 + 1e-9)
+    certified = dense.copy()
+    if obstacles is not None:
+        d = np.empty(n)
+        for i in range(n):
+            d[i] = float(obstacles.distance(R[i], t[i]))
+            if not np.isfinite(d[i]):
+                raise VerificationInputError(f"obstacles.distance: non-finite value {float(d[i])!r} at sample {i}")
+        motion = np.linalg.norm(t[1:] - t[:-1], axis=-1) + theta * float(body.bounding_radius)
+        by_clearance = d[:-1] + d[1:] > motion
+        certified = dense | by_clearance
+        collide = np.flatnonzero(d <= 0.0)
+        uncert = np.flatnonzero(~certified)
+        parts = [f"min body-obstacle distance (m) over {n} samples"]
+        if collide.size:
+            parts.append(f"{collide.size} samples in collision, first {int(collide[0])}")
+        if uncert.size:
+            parts.append(f"{uncert.size} steps uncertified, first {int(uncert[0])} (samples {int(uncert[0])}→{int(uncert[0]) + 1})")
+        first = [int(a[0]) for a in (collide, uncert) if a.size]
+        checks.append(Check(
+            "obstacles", not (collide.size or uncert.size), float(d.min()), 0.0,
+            "; ".join(parts), min(first) if first else None,
+        ))
+
+    bad = np.flatnonzero(~certified)
+    worst = float(step[bad].max()) if bad.size else 0.0
+    checks.append(Check(
+        "sampling", not bad.size, worst, size / 100.0,
+        f"max contact step (m) not certified by clearance; max step overall "
+        f"{step.max() if step.size else 0.0:.3e}",
+        int(bad[0]) if bad.size else None,
+    ))
+
+    # start / goal --------------------------------------------------------------
+    for label, target, i in (("start", start_t, 0), ("goal", goal_t, n - 1)):
+        if target is None:
+            continue
+        R_target, xy = target
+        pos = float(np.linalg.norm(contact[i] - xy))
+        ang = float(rotation_angle(R[i].T @ R_target))
+        checks.append(Check(
+            f"{label}_position", pos <= position_tolerance, pos, position_tolerance,
+            f"distance of sample {i}'s contact from the {label} contact (m)",
+        ))
+        checks.append(Check(
+            f"{label}_orientation", ang <= orientation_tolerance, ang, orientation_tolerance,
+            f"rotation angle between sample {i} and the {label} orientation (rad)",
+        ))
+
+    return VerificationReport(tuple(checks))
