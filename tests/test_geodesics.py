@@ -83,6 +83,11 @@ def test_log_map_reports_failure_instead_of_a_wrong_geodesic(sphere, spheroid):
 def test_exp_map_leaving_the_domain_is_reported(spheroid):
     with pytest.raises(DevelopmentFailed, match="left the chart's regular domain"):
         exp_map(spheroid, [1.0, 0.0], math.pi, 1.0)  # towards the chart pole at u1 = 0
+    # From the short-axis pole along the x axis, the chart pole (0.15, 0, 0) is a quarter
+    # meridian away (0.198 m): the failure says where the rolling stopped.
+    with pytest.raises(DevelopmentFailed, match=r"rolling stopped after 0\.19\d+ m") as failure:
+        exp_map(spheroid, bottom_of(spheroid), 0.0, 0.5)
+    assert 0.19 < failure.value.s_reached < 0.198
 
 
 def test_parallel_transport_on_the_sphere_follows_gauss_bonnet(sphere):

@@ -175,7 +175,7 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
     length σ from its start (curvature 0: a straight segment). Adaptive
     Dormand–Prince 5(4) on the 5-vector (u1, u2, ψ, x1, x2) with arc length as time.
 
-    Returns ``(status, y_end, samples, segment_end_rows)``: ``samples`` (m, 6) holds
+    Returns ``(status, y_end, samples, segment_end_rows, s_reached)``: ``samples`` (m, 6) holds
     rows (s, u1, u2, ψ, x1, x2): the start, every segment end and, when ``record``,
     every accepted step (so that consecutive samples are at most ``max_step``
     apart); ``segment_end_rows[k]`` is the row of the end of segment k.
@@ -208,10 +208,10 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
         kap = curvatures[seg]
         sigma = 0.0
         if not _rates(derivs, params, y, a0, D, k_stage[0]):
-            return STEP_UNDERFLOW, y, samples[:n], seg_rows
+            return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total
         while sigma < length:
             if steps >= max_steps:
-                return TOO_MANY_STEPS, y, samples[:n], seg_rows
+                return TOO_MANY_STEPS, y, samples[:n], seg_rows, s_total + sigma
             # h is the proposed step; h_try is clamped to max_step and the segment end.
             h_try = min(h, max_step)
             last = sigma + h_try >= length * (1.0 - 1e-14)
@@ -259,16 +259,16 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
                     samples[n, 1:] = y
                     n += 1
                 if not inside:
-                    return LEFT_DOMAIN, y, samples[:n], seg_rows
+                    return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
                 if not last:
                     h = h_try * (5.0 if err < 1e-4 else min(5.0, 0.9 * err ** -0.2))
             else:
                 h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok else 0.25)
                 if h < 1e-14 * (length + 1e-300):
-                    return STEP_UNDERFLOW, y, samples[:n], seg_rows
+                    return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total + sigma
         s_total += length
         seg_rows[seg] = n - 1
-    return OK, y, samples[:n], seg_rows
+    return OK, y, samples[:n], seg_rows, s_total
 
 
 @njit
@@ -314,7 +314,7 @@ def _geodesic_end(derivs, params, lower, upper, periodic, u0, v, rtol, atol, h_i
         out[0], out[1], out[2] = u0[0], u0[1], 0.0
         return OK
     # ψ0 = 0, so the plane heading is α = -β for the body direction β (β = -α - ψ).
-    status, y, _, _ = develop(derivs, params, lower, upper, periodic, y0,
+    status, y, _, _, _ = develop(derivs, params, lower, upper, periodic, y0,
                               np.array([-math.atan2(v[1], v[0])]), np.array([length]), np.zeros(1),
                               rtol, atol, h_init, np.inf, False, 2_000_000)
     out[0], out[1], out[2] = y[U1], y[U2], y[PSI]

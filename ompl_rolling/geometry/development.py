@@ -118,12 +118,12 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
 
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
     dom = surface.domain
-    status, y_end, samples, rows = _kernels.develop(
+    status, y_end, samples, rows, s_reached = _kernels.develop(
         surface._derivs, surface._params, np.array(dom.lower), np.array(dom.upper),
         np.array(dom.periodic), y0, headings, lengths, curvatures,
         tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
         float(max_step) if record else np.inf, record, MAX_STEPS)
     if status != _kernels.OK:
-        raise DevelopmentFailed(status, y_end, float(samples[-1, 0]))
+        raise DevelopmentFailed(status, y_end, float(s_reached))
     return Development(s=samples[:, 0], u=dom.wrap(samples[:, 1:3]), psi=samples[:, 3],
                        x=samples[:, 4:6], segment_ends=rows)
