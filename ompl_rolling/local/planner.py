@@ -267,9 +267,13 @@ class LocalLocalPlanner:
             return commutator(self._quad_loop(base, psi, theta, rho),
                               self._quad_loop(base, psi, theta + math.pi / 2, rho))
         first = self._quad_loop(base, psi, theta, rho)
-        # The opposite loop, sized so that its Δψ equals the first's: the pair does not rotate.
-        guess = self._quad_loop(base, psi, theta + math.pi, rho)
-        _, opposite = self._loop_with_dpsi(base, psi, theta + math.pi, first.dpsi, guess, 1.5 * rho)
+        opposite = self._quad_loop(base, psi, theta + math.pi, rho)
+        # Shrink the loop with the larger Δψ until both are equal, so the pair does not
+        # rotate (Δψ → 0 with ρ, so this is always possible).
+        if first.dpsi > opposite.dpsi:
+            _, first = self._loop_with_dpsi(base, psi, theta, opposite.dpsi, first)
+        else:
+            _, opposite = self._loop_with_dpsi(base, psi, theta + math.pi, first.dpsi, opposite)
         return compose(first, opposite.inverse())
 
     def _rho_for_covering(self, base, psi, radius, rho_max) -> float:
@@ -320,17 +324,16 @@ class LocalLocalPlanner:
         except QuadrilateralError as exc:
             raise LocalPlanningFailed(f"quadrilateral at u = {np.round(base, 6).tolist()}: {exc}") from exc
 
-    def _loop_with_dpsi(self, base, psi, theta, dpsi, known: Loop, rho_max=None) -> tuple[float, Loop]:
+    def _loop_with_dpsi(self, base, psi, theta, dpsi, known: Loop) -> tuple[float, Loop]:
         """The quadrilateral R(θ, ρ) with ``Δψ = dpsi`` (Δψ grows like ρ²) and its ρ, from a
-        ``known`` loop of the same orientation; ρ at most ``rho_max`` (default: known's)."""
+        ``known`` larger loop of the same orientation (ρ stays at most the known one's)."""
         cache = {self._rho_of(known): known}
 
         def holonomy(rho):
             if rho not in cache:
                 cache[rho] = self._quad_loop(base, psi, theta, rho)
             return cache[rho].dpsi
-        rho = _solve_power_law(holonomy, dpsi, self._rho_of(known),
-                               self._rho_of(known) if rho_max is None else rho_max, 2.0, atol=_EXACT_PSI)
+        rho = _solve_power_law(holonomy, dpsi, self._rho_of(known), self._rho_of(known), 2.0, atol=_EXACT_PSI)
         return rho, cache[rho]
 
     @staticmethod
