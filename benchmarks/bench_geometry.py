@@ -2,7 +2,7 @@
 
 Median wall time of: the exponential map (a 0.1 m geodesic), the logarithm map
 (between the resting pole and points 0.02–0.1 m away), and a 4-segment polyline
-roll (4 × 0.04 m, random headings, end state only and with dense samples every size/200), at
+roll (4 × 0.04 m, random headings, end state only and with dense samples at the default spacing), at
 the default integration tolerance. Accuracy is measured against the same
 computation at tolerance 1e-14. Compilation (numba, once per process) is timed
 apart and excluded from the medians.

@@ -34,8 +34,12 @@ def trajectory_document(path: RolledPath, segments, **extra) -> dict:
                 "u": u.tolist(), "psi": float(psi)}
                for s, t_i, q, x, u, psi in zip(path.s, t, quaternions, path.x, path.u, path.psi)]
     segs = np.asarray(segments, dtype=float)
-    return {"format": FORMAT, "object": object_description(path.surface),
-            "segments": [{"heading": float(h), "length": float(length)} for h, length in segs[:, :2]],
+    rows = [{"heading": float(row[0]), "length": float(row[1])} for row in segs]
+    if segs.shape[1] == 3:  # arcs: keep their curvature (1/m); straight segments have none
+        for row, k in zip(rows, segs[:, 2]):
+            if k != 0.0:
+                row["curvature"] = float(k)
+    return {"format": FORMAT, "object": object_description(path.surface), "segments": rows,
             **extra, "samples": samples}
 
 

@@ -62,7 +62,8 @@ def test_composition_law_by_rolling(name, request):
     c = compose(l2, l1)
     v2 = complex(*l2.xi_at(l1.psi_ref)[0])
     expected = complex(*l1.v) + v2 * np.exp(-1j * l1.dpsi)
-    np.testing.assert_allclose(c.v, [expected.real, expected.imag], rtol=0, atol=1e-18)
+    # The same algebra evaluated in another order: equal to a few ulps of |v|.
+    np.testing.assert_allclose(c.v, [expected.real, expected.imag], rtol=0, atol=1e-14 * abs(expected))
     assert c.dpsi == l1.dpsi + l2.dpsi
     # A composite started at another ψ: segments and v turn by −δ.
     assert_acts_as_predicted(c, psi=c.psi_ref + 1.3)

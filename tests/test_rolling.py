@@ -127,7 +127,7 @@ def test_arcs_agree_with_the_general_curve_integrator(triaxial):
     def heading(s):
         return 0.3 + 12.0 * s if s <= 0.05 else 0.9 - 20.0 * (s - 0.05)
 
-    curve = roll_curve(triaxial, state, heading, 0.05, samples=2).final_state
+    curve = roll_curve(triaxial, state, heading, 0.05).final_state
     first = roll_path(triaxial, state, segments[:1]).final_state
     np.testing.assert_allclose(curve.u, first.u, atol=1e-10)
     np.testing.assert_allclose(curve.x, first.x, atol=1e-11)

@@ -17,11 +17,9 @@ from ompl_rolling.verification import (
     VerificationInputError,
     roll_rigid_body,
     rolling_angular_velocity,
-    rotation_angle,
-    rotation_exp,
-    rotation_log,
     verify_trajectory,
 )
+from ompl_rolling.verification.verifier import rotation_angle, rotation_exp, rotation_log
 
 ROLLING_CHECKS = ("resting", "contact", "no_slip", "no_spin", "sampling")
 POLYLINE = [(0.0, 0.08), (1.2, 0.06), (2.8, 0.07), (-1.5, 0.05)]  # (heading rad, length m)
@@ -381,10 +379,11 @@ def test_obstacles_certify_coarse_steps_by_clearance():
     reach = HalfSpaceWall(body, [0.0, 1.0, 0.0], 0.0).reach(R, t)
     far = HalfSpaceWall(body, [0.0, 1.0, 0.0], reach.max() + 0.05)
     rep = verify_trajectory(body, R, t, c, obstacles=far)
-    assert rep["obstacles"].passed and rep["sampling"].passed, rep.summary()
+    assert rep["obstacles"].passed, rep.summary()
     assert rep["obstacles"].value == pytest.approx(0.05, rel=1e-9)
-    # Without the obstacle certificate the same samples are too coarse.
-    assert not verify_trajectory(body, R, t, c)["sampling"].passed
+    # Clearance certifies the obstacles only: slip and spin cannot be judged on such
+    # coarse samples, so they still fail `sampling`.
+    assert not rep["sampling"].passed
     # 1 mm clearance does not cover 2 cm steps: every sample is free, the motion is not certified.
     near = HalfSpaceWall(body, [0.0, 1.0, 0.0], reach.max() + 1e-3)
     rep = verify_trajectory(body, R, t, c, obstacles=near)

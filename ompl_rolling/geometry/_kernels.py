@@ -28,18 +28,43 @@ OK = 0
 LEFT_DOMAIN = 1        # the contact left the chart's regular domain
 STEP_UNDERFLOW = 2     # the step size collapsed (a singularity)
 TOO_MANY_STEPS = 3
+NOT_CONVERGED = 4      # Newton shooting (the logarithm map)
 
 STATUS_TEXT = {
     OK: "ok",
     LEFT_DOMAIN: "the contact left the chart's regular domain",
-    STEP_UNDERFLOW: "the integration step collapsed (near a chart singularity)",
+    STEP_UNDERFLOW: "the integration step collapsed (near a chart singularity, or non-finite chart values)",
     TOO_MANY_STEPS: "the integration needed more steps than allowed",
+    NOT_CONVERGED: "Newton's method did not converge",
 }
 
 
 @njit(cache=True)
 def _dot(D, i, j):
     return D[i, 0] * D[j, 0] + D[i, 1] * D[j, 1] + D[i, 2] * D[j, 2]
+
+
+@njit(cache=True)
+def metric_and_torsion(D):
+    """Metric form M_o = [[m11, m12], [0, m22]] and torsion form T_o = (T1, T2) from ``D``.
+
+    ``T_o = y_oᵀ [∂x_o/∂u, ∂x_o/∂v] M_o⁻¹`` with ``y_o · ∂x_o/∂u_i = (y_o · f_ui) / |f_u|``.
+    The one place these are computed: the contact equations and :func:`forms_at` share it.
+    Returns m22 = 0 where the frame degenerates (a chart singularity).
+    """
+    m11 = math.sqrt(_dot(D, 1, 1))
+    if not m11 > 1e-300:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    m12 = _dot(D, 1, 2) / m11
+    y0 = D[2, 0] - m12 * D[1, 0] / m11
+    y1 = D[2, 1] - m12 * D[1, 1] / m11
+    y2 = D[2, 2] - m12 * D[1, 2] / m11
+    m22 = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    if not m22 > 1e-12 * m11:
+        return m11, m12, 0.0, 0.0, 0.0
+    t1 = (D[3, 0] * y0 + D[3, 1] * y1 + D[3, 2] * y2) / (m11 * m22)
+    t2 = (D[4, 0] * y0 + D[4, 1] * y1 + D[4, 2] * y2) / (m11 * m22)
+    return m11, m12, m22, t1 / m11, t2 / m22 - t1 * m12 / (m11 * m22)
 
 
 @njit(cache=True)
@@ -50,15 +75,10 @@ def forms_at(D, F, M, K, T, G):
     form, K (2, 2) the curvature form, T (2,) the torsion form and G (2, 2, 2) the
     Christoffel symbols ``G[k, i, j] = Γ^k_ij``. Returns the Gaussian curvature.
     """
-    m11 = math.sqrt(_dot(D, 1, 1))
+    m11, m12, m22, T[0], T[1] = metric_and_torsion(D)
     for r in range(3):
         F[r, 0] = D[1, r] / m11
-    m12 = D[2, 0] * F[0, 0] + D[2, 1] * F[1, 0] + D[2, 2] * F[2, 0]
-    for r in range(3):
-        F[r, 1] = D[2, r] - m12 * F[r, 0]
-    m22 = math.sqrt(F[0, 1] ** 2 + F[1, 1] ** 2 + F[2, 1] ** 2)
-    for r in range(3):
-        F[r, 1] /= m22
+        F[r, 1] = (D[2, r] - m12 * F[r, 0]) / m22
     F[0, 2] = F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1]
     F[1, 2] = F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1]
     F[2, 2] = F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]
@@ -83,11 +103,6 @@ def forms_at(D, F, M, K, T, G):
     K[0, 1] = -(i11 * A12)
     K[1, 0] = -(i12 * A11 + i22 * A21)
     K[1, 1] = -(i12 * A12 + i22 * A22)
-    # T_o = y_o^T [dx_o/du, dx_o/dv] M^-1, and y_o · dx_o/du_i = (y_o · f_ui) / |f_u|.
-    t1 = (D[3, 0] * F[0, 1] + D[3, 1] * F[1, 1] + D[3, 2] * F[2, 1]) / m11
-    t2 = (D[4, 0] * F[0, 1] + D[4, 1] * F[1, 1] + D[4, 2] * F[2, 1]) / m11
-    T[0] = t1 * i11
-    T[1] = t1 * i12 + t2 * i22
     # Christoffel symbols of the induced metric g = J^T J: Γ^k_ij = g^kl (f_ij · f_l).
     g11 = _dot(D, 1, 1)
     g12 = _dot(D, 1, 2)
@@ -114,30 +129,15 @@ def contact_rates(D, psi, alpha, rate):
     (cos β, sin β), β = -α - ψ (ROLLING_MATH.md §2). Fills ``rate`` (5,).
     Returns False where the frame degenerates (a chart singularity).
     """
-    m11 = math.sqrt(_dot(D, 1, 1))
-    if not m11 > 1e-300:
+    m11, m12, m22, T1, T2 = metric_and_torsion(D)
+    if m22 == 0.0:
         return False
-    x0 = D[1, 0] / m11
-    x1 = D[1, 1] / m11
-    x2 = D[1, 2] / m11
-    m12 = D[2, 0] * x0 + D[2, 1] * x1 + D[2, 2] * x2
-    y0 = D[2, 0] - m12 * x0
-    y1 = D[2, 1] - m12 * x1
-    y2 = D[2, 2] - m12 * x2
-    m22 = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-    if not m22 > 1e-12 * m11:
-        return False
-    y0 /= m22
-    y1 /= m22
-    y2 /= m22
-    t1 = (D[3, 0] * y0 + D[3, 1] * y1 + D[3, 2] * y2) / m11
-    t2 = (D[4, 0] * y0 + D[4, 1] * y1 + D[4, 2] * y2) / m11
     beta = -alpha - psi
     cb = math.cos(beta)
     sb = math.sin(beta)
     rate[U1] = cb / m11 - sb * m12 / (m11 * m22)
     rate[U2] = sb / m22
-    rate[PSI] = (t1 * cb) / m11 + (t2 / m22 - t1 * m12 / (m11 * m22)) * sb
+    rate[PSI] = T1 * cb + T2 * sb
     rate[X1] = math.cos(alpha)
     rate[X2] = math.sin(alpha)
     return True
@@ -236,8 +236,10 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
                         e += _E[j] * k_stage[j, c]
                     scale = atol + rtol * max(abs(y[c]), abs(y_new[c]))
                     e = abs(h_try * e) / scale
-                    if e > err:
+                    if not e <= err:  # also catches NaN (a chart with non-finite derivatives)
                         err = e
+                if not err < 1e10:
+                    err = 1e10
             else:
                 err = 1e10
             if err <= 1.0:
@@ -298,10 +300,6 @@ def derivatives_batch(derivs, params, U):
     for i in range(N):
         derivs(params, U[i, 0], U[i, 1], out[i])
     return out
-
-
-NOT_CONVERGED = 4
-STATUS_TEXT[NOT_CONVERGED] = "Newton's method did not converge"
 
 
 @njit

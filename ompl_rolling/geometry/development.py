@@ -10,6 +10,7 @@ rolled trajectories are all built on :func:`develop`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,12 +31,13 @@ MAX_STEPS = 2_000_000
 class DevelopmentFailed(NumericalFailure):
     """The integration stopped early (left the chart domain, or a singularity)."""
 
-    def __init__(self, status: int, reached: np.ndarray, s_reached: float):
+    def __init__(self, status: int, reached: np.ndarray, s_reached: float, surface: Surface | None = None):
         self.status = status
         self.reached = reached
         self.s_reached = s_reached
+        u = reached[:2] if surface is None else surface.domain.wrap(reached[:2])
         super().__init__(f"rolling stopped after {s_reached:.6g} m: {_kernels.STATUS_TEXT[status]} "
-                         f"(u = {np.round(reached[:2], 6).tolist()})")
+                         f"(u = {np.round(u, 6).tolist()})")
 
 
 @dataclass(frozen=True)
@@ -92,12 +94,15 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
     InvalidInputError : bad arguments.
     DevelopmentFailed : the contact left the chart's regular domain, or a singularity.
     """
+    # Validation is written for speed: this sits in the planner's innermost loop.
     u0 = np.asarray(u0, dtype=float)
     x0 = np.asarray(x0, dtype=float)
-    surface.check_in_domain(u0, "u0")
-    if x0.shape != (2,) or not np.all(np.isfinite(x0)):
+    dom = surface.domain
+    if u0.shape != (2,) or not dom.contains_point(u0):
+        surface.check_in_domain(u0, "u0")  # raises with the reason
+    if x0.shape != (2,) or not (math.isfinite(x0[0]) and math.isfinite(x0[1])):
         raise InvalidInputError("x0", x0.tolist(), "expected a finite plane point (x, y)")
-    if not np.isfinite(psi0):
+    if not math.isfinite(psi0):
         raise InvalidInputError("psi0", psi0, "expected a finite angle")
     headings = np.atleast_1d(np.asarray(headings, dtype=float))
     lengths = np.atleast_1d(np.asarray(lengths, dtype=float))
@@ -105,25 +110,25 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
     if not (headings.ndim == 1 and headings.shape == lengths.shape == curvatures.shape):
         raise InvalidInputError("segments", (headings.shape, lengths.shape, curvatures.shape),
                                 "headings, lengths and curvatures must be 1-D of equal length")
-    for name, values in (("heading", headings), ("length", lengths), ("curvature", curvatures)):
-        if not np.all(np.isfinite(values)):
-            raise InvalidInputError(f"segments.{name}", values.tolist(), "expected finite numbers")
-    if np.any(lengths < 0):
+    if not math.isfinite(float(np.sum(headings) + np.sum(lengths) + np.sum(curvatures))):
+        for name, values in (("heading", headings), ("length", lengths), ("curvature", curvatures)):
+            if not np.all(np.isfinite(values)):
+                raise InvalidInputError(f"segments.{name}", values.tolist(), "expected finite numbers")
+    if lengths.size and lengths.min() < 0:
         raise InvalidInputError("segments.length", lengths.tolist(), "expected non-negative lengths")
-    if not (tolerance > 0 and np.isfinite(tolerance)):
+    if not (tolerance > 0 and math.isfinite(tolerance)):
         raise InvalidInputError("tolerance", tolerance, "expected a positive number")
     record = max_step is not None
-    if record and not (max_step > 0 and np.isfinite(max_step)):
+    if record and not (max_step > 0 and math.isfinite(max_step)):
         raise InvalidInputError("max_step", max_step, "expected a positive length")
 
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
-    dom = surface.domain
+    lower, upper, periodic = dom.kernel_arrays
     status, y_end, samples, rows, s_reached = _kernels.develop(
-        surface._derivs, surface._params, np.array(dom.lower), np.array(dom.upper),
-        np.array(dom.periodic), y0, headings, lengths, curvatures,
+        surface._derivs, surface._params, lower, upper, periodic, y0, headings, lengths, curvatures,
         tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
         float(max_step) if record else np.inf, record, MAX_STEPS)
     if status != _kernels.OK:
-        raise DevelopmentFailed(status, y_end, float(s_reached))
+        raise DevelopmentFailed(status, y_end, float(s_reached), surface)
     return Development(s=samples[:, 0], u=dom.wrap(samples[:, 1:3]), psi=samples[:, 3],
                        x=samples[:, 4:6], segment_ends=rows)

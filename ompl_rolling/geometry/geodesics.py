@@ -73,17 +73,18 @@ def exp_map(surface: Surface, u, direction: float, length: float, *,
 
 def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
             max_iterations: int = 30, max_step: float | None = None) -> Geodesic:
-    """The geodesic from ``u_from`` to ``u_to`` found by Newton shooting.
+    """The shortest geodesic from ``u_from`` to ``u_to``, by Newton shooting.
 
     ``tolerance`` is the allowed miss distance in metres (default 1e-11 × size).
-    The Newton iteration starts from the first-order guess ``M_o Δu``; the result
-    is accepted only if it converged and is not much longer than the straight
-    chord between the points (a longer geodesic would go round the object and
-    is not the one wanted).
+    Newton's method starts from the first-order guess ``M_o Δu`` and is run from
+    both ends; the shorter converged geodesic is kept. It is rejected if it is
+    longer than the chart's straight path between the points, which is a curve
+    joining them, so an upper bound on the distance.
 
     Raises
     ------
-    GeodesicNotFound : no convergence, or the geodesic left the chart domain.
+    GeodesicNotFound : no convergence from either end, or the geodesic found is
+        provably not the shortest (or left the chart domain).
     """
     u_from = np.asarray(u_from, dtype=float)
     u_to = np.asarray(u_to, dtype=float)
@@ -91,29 +92,46 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
     surface.check_in_domain(u_to, "u_to")
     if tolerance is None:
         tolerance = 1e-11 * surface.size
-    dom = surface.domain
-    du = dom.difference(u_to, u_from)
-    metric = surface.forms(u_from).metric
-    v_init = metric @ du
-    status, v, miss, iterations = _kernels.shoot(
-        surface._derivs, surface._params, np.array(dom.lower), np.array(dom.upper),
-        np.array(dom.periodic), u_from, u_to, v_init, DEFAULT_TOLERANCE,
-        DEFAULT_TOLERANCE * surface.size * 1e-2, 0.05 * surface.size, tolerance, max_iterations)
     where = f"from u = {np.round(u_from, 6).tolist()} to u = {np.round(u_to, 6).tolist()}"
-    if status != _kernels.OK:
+    forward = _shoot(surface, u_from, u_to, tolerance, max_iterations)
+    backward = _shoot(surface, u_to, u_from, tolerance, max_iterations)
+    candidates = []
+    if forward[0] == _kernels.OK:
+        candidates.append((float(np.hypot(*forward[1])), math.atan2(forward[1][1], forward[1][0])))
+    if backward[0] == _kernels.OK:
+        # Run the geodesic found from the far end backwards: its arrival direction, reversed.
+        length = float(np.hypot(*backward[1]))
+        arrival = exp_map(surface, u_to, math.atan2(backward[1][1], backward[1][0]), length).end_direction
+        candidates.append((length, arrival + math.pi))
+    if not candidates:
+        status, _, miss, iterations = forward
         raise GeodesicNotFound(f"no geodesic {where}: {_kernels.STATUS_TEXT[status]} "
                                f"after {iterations} iterations (miss {miss:.3g} m)")
-    length = float(np.hypot(*v))
-    chord = float(np.linalg.norm(surface.point(u_to) - surface.point(u_from)))
-    if length > _MAX_LENGTH_OVER_CHORD * chord + tolerance:
-        raise GeodesicNotFound(f"the geodesic found {where} is {length:.4g} m long for a chord of "
-                               f"{chord:.4g} m: not the shortest one")
-    return exp_map(surface, u_from, math.atan2(v[1], v[0]), length, max_step=max_step)
+    length, direction = min(candidates)
+    bound = chart_path_length(surface, u_from, u_to)
+    if length > bound * (1 + 1e-9) + tolerance:
+        raise GeodesicNotFound(f"the geodesic found {where} is {length:.6g} m long, longer than the chart's "
+                               f"straight path ({bound:.6g} m): not the shortest one")
+    return exp_map(surface, u_from, direction, length, max_step=max_step)
 
 
-#: A shortest geodesic on a convex surface of moderate eccentricity is at most a
-#: few times its chord (π/2 on a sphere, between antipodes).
-_MAX_LENGTH_OVER_CHORD = 2.5
+def _shoot(surface: Surface, u_from, u_to, tolerance: float, max_iterations: int):
+    """(status, Gauss-frame initial vector, miss, iterations) of Newton shooting."""
+    v_init = surface.forms(u_from).metric @ surface.domain.difference(u_to, u_from)
+    return _kernels.shoot(surface._derivs, surface._params, *surface.domain.kernel_arrays, u_from, u_to,
+                          v_init, DEFAULT_TOLERANCE, DEFAULT_TOLERANCE * surface.size * 1e-2,
+                          0.05 * surface.size, tolerance, max_iterations)
+
+
+def chart_path_length(surface: Surface, u_from, u_to) -> float:
+    """Length (metres) of the straight chart path from u_from to u_to (the shorter way
+    round periodic coordinates), by 24-point Gauss–Legendre quadrature."""
+    du = surface.domain.difference(u_to, u_from)
+    nodes, weights = np.polynomial.legendre.leggauss(24)
+    t = 0.5 * (nodes + 1.0)
+    D = surface.derivatives(np.asarray(u_from) + t[:, None] * du)
+    speed = np.linalg.norm(D[:, 1, :] * du[0] + D[:, 2, :] * du[1], axis=-1)
+    return float(0.5 * weights @ speed)
 
 
 def parallel_transport(surface: Surface, u, direction: float, length: float, vector_angle: float, *,

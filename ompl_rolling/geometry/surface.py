@@ -13,13 +13,15 @@ All point-wise methods are batched on leading axes: ``u`` has shape (..., 2).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
+from functools import cached_property
 
 import numba
 import numpy as np
 from numba import njit
 
-from ..errors import ChartDomainError, InvalidInputError
+from ..errors import ChartDomainError, InvalidInputError, NumericalFailure
 from . import _kernels
 
 
@@ -38,6 +40,21 @@ class ChartDomain:
     @property
     def period(self) -> np.ndarray:
         return np.subtract(self.upper, self.lower)
+
+    @cached_property
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lower, upper, periodic) as the arrays the compiled kernels take."""
+        return np.array(self.lower, dtype=float), np.array(self.upper, dtype=float), np.array(self.periodic)
+
+    def contains_point(self, u) -> bool:
+        """Fast scalar version of :meth:`contains` for one point u (2,)."""
+        for c in range(2):
+            value = float(u[c])
+            if not math.isfinite(value):
+                return False
+            if not self.periodic[c] and not (self.lower[c] < value < self.upper[c]):
+                return False
+        return True
 
     def contains(self, u) -> np.ndarray:
         """Whether each point of u (..., 2) is inside (periodic coordinates always are)."""
@@ -95,25 +112,35 @@ class Surface:
 
     Subclasses set ``domain`` (:class:`ChartDomain`), ``size`` (a characteristic
     length: the largest distance of a surface point from the body origin, metres),
-    ``_derivs`` (a numba function ``derivs(params, u1, u2, D)`` filling the (6, 3)
+    ``max_curvature`` (the largest principal curvature, 1/metres), ``_derivs`` (a
+    numba function ``derivs(params, u1, u2, D)`` filling the (6, 3)
     block of ``f, f_u, f_v, f_uu, f_uv, f_vv``) and ``_params`` (float64 array).
     The body origin must be inside the surface.
     """
 
     domain: ChartDomain
     size: float
+    max_curvature: float  # largest principal curvature, 1/metres
     _derivs = None
     _params: np.ndarray
 
     # -- point-wise geometry -------------------------------------------------
     def derivatives(self, u) -> np.ndarray:
-        """Chart derivatives (..., 6, 3): rows f, f_u, f_v, f_uu, f_uv, f_vv."""
+        """Chart derivatives (..., 6, 3): rows f, f_u, f_v, f_uu, f_uv, f_vv.
+
+        Not checked against the domain (finite differences step a little outside it);
+        :meth:`forms` is."""
         u, shape = _flatten_points(u)
         return _kernels.derivatives_batch(self._derivs, self._params, u).reshape(shape + (6, 3))
 
     def forms(self, u) -> SurfaceForms:
-        """Frame, forms, curvature and Christoffel symbols at u (..., 2)."""
+        """Frame, forms, curvature and Christoffel symbols at u (..., 2).
+
+        Raises :class:`ChartDomainError` for points outside the chart's domain.
+        """
         u, shape = _flatten_points(u)
+        if not np.all(self.domain.contains(u)):
+            self.check_in_domain(u)
         P, F, M, K, T, KG, G = _kernels.forms_batch(self._derivs, self._params, u)
         return SurfaceForms(P.reshape(shape + (3,)), F.reshape(shape + (3, 3)),
                             M.reshape(shape + (2, 2)), K.reshape(shape + (2, 2)),
@@ -150,8 +177,7 @@ class Surface:
         a body resting with ``normal`` pointing down. Newton's method on
         ``x_o·n = y_o·n = 0``, with ``d z_o = [x_o y_o] K_o M_o du``.
         """
-        n = np.asarray(normal, dtype=float)
-        n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+        n = _unit_normals(normal)
         flat = n.reshape(-1, 3)
         if u_guess is None:
             grid = self._guess_grid()
@@ -162,11 +188,13 @@ class Surface:
         for _ in range(50):
             f = self.forms(u)
             r = np.einsum("nji,nj->ni", f.frame[:, :, :2], flat)
-            du = np.linalg.solve(f.metric, np.linalg.solve(f.curvature, r[..., None]))[..., 0]
-            u = u + du
             if np.all(np.abs(r) < 1e-15):
                 break
-        self.check_in_domain(u, "support point of the contact normal")
+            du = np.linalg.solve(f.metric, np.linalg.solve(f.curvature, r[..., None]))[..., 0]
+            u = self.domain.wrap(u + du)
+        else:
+            raise NumericalFailure(f"support point of normal(s) {np.round(flat[:3], 6).tolist()}: Newton's "
+                                   f"method did not converge (residual {np.abs(r).max():.2e})")
         return self.domain.wrap(u).reshape(n.shape[:-1] + (2,))
 
     def _guess_grid(self, n: int = 48) -> np.ndarray:
@@ -175,6 +203,14 @@ class Surface:
         a = np.linspace(lo[0] + margin[0], hi[0] - margin[0], n)
         b = np.linspace(lo[1] + margin[1], hi[1] - margin[1], n)
         return np.stack(np.meshgrid(a, b, indexing="ij"), axis=-1).reshape(-1, 2)
+
+
+def _unit_normals(normal) -> np.ndarray:
+    n = np.asarray(normal, dtype=float)
+    norm = np.linalg.norm(n, axis=-1, keepdims=True) if n.shape[-1:] == (3,) else None
+    if norm is None or not np.all(np.isfinite(n)) or np.any(norm < 1e-12):
+        raise InvalidInputError("normal", np.asarray(normal).tolist(), "expected finite non-zero 3-D directions")
+    return n / norm
 
 
 def _flatten_points(u):
@@ -248,6 +284,7 @@ class Ellipsoid(Surface):
         self._params = np.array([axes[i], axes[j], axes[k], float(i)])
         self._derivs = _ellipsoid_derivs
         self.size = float(axes.max())
+        self.max_curvature = float(axes.max() / axes.min() ** 2)  # at the ends of the longest axis
         self.domain = ChartDomain((pole_margin, -math.pi), (math.pi - pole_margin, math.pi), (False, True))
 
     def __repr__(self) -> str:
@@ -255,19 +292,31 @@ class Ellipsoid(Surface):
 
     def support_chart(self, normal, u_guess=None) -> np.ndarray:
         # Closed form: the support point is D n / sqrt(nᵀ D n), D = diag(a², b², c²).
-        n = np.asarray(normal, dtype=float)
+        n = _unit_normals(normal)
         q = n * np.square(self.semi_axes)
         q = q / np.sqrt(np.sum(q * n, axis=-1, keepdims=True))
-        return self.chart_coordinates(q)
+        u = self._chart_of_points(q)
+        if not np.all(self.domain.contains(u)):
+            raise ChartDomainError("normal", np.round(n, 9).tolist(),
+                                   "its support point is at a pole of the chart (an end of the longest "
+                                   f"axis), outside the domain {self.domain.lower} < u < {self.domain.upper}")
+        return u
 
     def chart_coordinates(self, q) -> np.ndarray:
         """Inverse chart: u (..., 2) of surface points q (..., 3), body frame."""
+        q = np.asarray(q, dtype=float)
+        u = self._chart_of_points(q)
+        if not np.all(self.domain.contains(u)):
+            raise ChartDomainError("surface point", np.round(q, 9).tolist(),
+                                   "at a pole of the chart (an end of the longest axis)")
+        return u
+
+    def _chart_of_points(self, q) -> np.ndarray:
         i = self.polar_axis
         j, k = (i + 1) % 3, (i + 2) % 3
-        e = np.asarray(q, dtype=float) / np.asarray(self.semi_axes)
+        e = q / np.asarray(self.semi_axes)
         u = np.stack([np.arctan2(np.hypot(e[..., j], e[..., k]), e[..., i]),
                       np.arctan2(e[..., k], e[..., j])], axis=-1)
-        self.check_in_domain(u, "surface point")
         return self.domain.wrap(u)
 
 
@@ -275,7 +324,7 @@ class Sphere(Ellipsoid):
     """Sphere of the given radius (the ellipsoid chart with equal axes, poles on x)."""
 
     def __init__(self, radius: float, pole_margin: float = 0.02):
-        if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
+        if not (isinstance(radius, numbers.Real) and math.isfinite(radius) and radius > 0):
             raise InvalidInputError("radius", radius, "expected a finite positive length")
         super().__init__((radius, radius, radius), pole_margin)
         self.radius = float(radius)
@@ -368,7 +417,10 @@ class ParametricSurface(Surface):
         if not np.all(np.isfinite(points)):
             raise InvalidInputError("chart", name, "returns non-finite points inside its domain")
         self.size = float(np.max(np.linalg.norm(points, axis=-1)))
-        normals = self.forms(grid).frame[..., 2]
+        forms = self.forms(grid)
+        # Sampled, with a margin for the peaks between grid points.
+        self.max_curvature = 1.2 * float(np.max(np.linalg.eigvalsh(0.5 * (forms.curvature + forms.curvature.swapaxes(-1, -2)))))
+        normals = forms.frame[..., 2]
         if np.mean(np.sum(normals * points, axis=-1) > 0) < 0.5:
             raise InvalidInputError("chart", name, "f_u1 × f_u2 points inward; swap u1 and u2")
 

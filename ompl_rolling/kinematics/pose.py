@@ -53,10 +53,20 @@ def contact_state(surface: Surface, R, contact) -> tuple[np.ndarray, np.ndarray,
     return u, np.array(contact, dtype=float), psi
 
 
-def pose_to_state(surface: Surface, R, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """State (u, x, ψ) of a resting pose; x is the world position of the body's lowest point."""
+def pose_to_state(surface: Surface, R, t, *, rest_tolerance: float | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """State (u, x, ψ) of a resting pose; x is the world position of the body's lowest point.
+
+    Raises :class:`InvalidInputError` if the lowest point is not on the plane within
+    ``rest_tolerance`` (default 1e-9 × size): such a pose is not a rolling state.
+    """
     u, _, psi = contact_state(surface, R, np.zeros(np.shape(R)[:-2] + (2,)))
     lowest = np.einsum("...ij,...j->...i", R, surface.point(u)) + np.asarray(t, dtype=float)
+    limit = 1e-9 * surface.size if rest_tolerance is None else rest_tolerance
+    height = np.abs(lowest[..., 2])
+    if np.any(height > limit):
+        raise InvalidInputError("t", np.round(np.asarray(t), 9).tolist(),
+                                f"the body's lowest point is {float(height.max()):.3g} m off the plane")
     return u, lowest[..., :2], psi
 
 

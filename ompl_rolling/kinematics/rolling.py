@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,12 +26,18 @@ class RollingState:
 
     @classmethod
     def of(cls, u, x, psi) -> "RollingState":
-        u = np.array(u, dtype=float)
-        x = np.array(x, dtype=float)
-        for name, v in (("u", u), ("x", x)):
+        """A validated state (arrays copied)."""
+        arrays = {}
+        for name, value in (("u", u), ("x", x)):
+            try:
+                v = np.array(value, dtype=float)
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"state.{name}", value, "expected two finite numbers") from None
             if v.shape != (2,) or not np.all(np.isfinite(v)):
-                raise InvalidInputError(f"state.{name}", np.asarray(v).tolist(), "expected two finite numbers")
-        if not np.isfinite(psi):
+                raise InvalidInputError(f"state.{name}", v.tolist(), "expected two finite numbers")
+            arrays[name] = v
+        u, x = arrays["u"], arrays["x"]
+        if not (isinstance(psi, numbers.Real) and math.isfinite(psi)):
             raise InvalidInputError("state.psi", psi, "expected a finite angle")
         return cls(u, x, float(psi))
 
@@ -62,6 +70,16 @@ class RolledPath:
         return state_to_pose(self.surface, self.u, self.x, self.psi)
 
 
+def dense_sample_spacing(surface: Surface) -> float:
+    """Default spacing (metres) of trajectory samples along the plane path.
+
+    At most size/200, and small enough on strongly curved surfaces that no body
+    point moves more than about size/25 between samples: what the first-principles
+    verifier calls dense (the body turns by up to κ_max per metre rolled).
+    """
+    return min(surface.size / 200.0, surface.size / (50.0 * (1.0 + surface.max_curvature * surface.size)))
+
+
 def _segments_array(segments) -> np.ndarray:
     seg = np.asarray(segments, dtype=float)
     if seg.ndim != 2 or seg.shape[1] not in (2, 3):
@@ -79,12 +97,12 @@ def roll_path(surface: Surface, state: RollingState, segments, *, max_step: floa
     segments : (n, 2) rows (heading, length) of a polyline, or (n, 3) rows
         (heading at start, length, curvature) of straight segments and circular arcs;
         radians, metres, 1/metres.
-    max_step : sample spacing bound in metres (default: size / 200).
+    max_step : sample spacing bound in metres (default: :func:`dense_sample_spacing`).
     """
     seg = _segments_array(segments)
     curv = seg[:, 2] if seg.shape[1] == 3 else None
     if max_step is None:
-        max_step = surface.size / 200
+        max_step = dense_sample_spacing(surface)
     dev = develop(surface, state.u, state.psi, state.x, seg[:, 0], seg[:, 1], curv,
                   tolerance=tolerance, max_step=max_step)
     return RolledPath(surface, dev.s, dev.u, dev.x, dev.psi, dev.segment_ends)
@@ -99,14 +117,21 @@ def roll_polyline(surface: Surface, state: RollingState, segments, **kwargs) -> 
 
 
 def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
-               samples: int = 200, tolerance: float = 1e-11) -> RolledPath:
+               max_step: float | None = None, tolerance: float = 1e-11) -> RolledPath:
     """Roll along a general plane curve given by its heading ``heading(s)`` (radians)
     at arc length s ∈ [0, length] (metres), with scipy's DOP853.
 
+    Samples are evenly spaced, at most ``max_step`` apart (default
+    :func:`dense_sample_spacing`). The integration stops, with
+    :class:`DevelopmentFailed`, as soon as the contact leaves the chart's domain.
     For paths of segments and arcs prefer :func:`roll_path` (compiled, faster).
     """
     if not (np.isfinite(length) and length > 0):
         raise InvalidInputError("length", length, "expected a positive length")
+    if max_step is None:
+        max_step = dense_sample_spacing(surface)
+    if not (np.isfinite(max_step) and max_step > 0):
+        raise InvalidInputError("max_step", max_step, "expected a positive length")
     surface.check_in_domain(state.u, "state.u")
     D = np.empty((6, 3))
     rate = np.empty(_kernels.STATE_SIZE)
@@ -117,15 +142,22 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
             raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, y.copy(), s)
         return rate.copy()
 
+    def boundary(c, bound):
+        def event(s, y):
+            return y[c] - bound
+        event.terminal = True
+        return event
+
+    dom = surface.domain
+    events = [boundary(c, b) for c in range(2) if not dom.periodic[c] for b in (dom.lower[c], dom.upper[c])]
     y0 = np.array([*state.u, state.psi, *state.x])
-    s_eval = np.linspace(0.0, length, samples)
-    sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", t_eval=s_eval,
+    s_eval = np.linspace(0.0, length, max(2, int(np.ceil(length / max_step)) + 1))
+    sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", t_eval=s_eval, events=events,
                     rtol=tolerance, atol=tolerance * surface.size * 1e-2)
+    if sol.status == 1:  # a domain boundary was reached
+        s_hit = min(float(e[0]) for e in sol.t_events if len(e))
+        raise DevelopmentFailed(_kernels.LEFT_DOMAIN, sol.y[:, -1], s_hit)
     if not sol.success:
         raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, sol.y[:, -1], float(sol.t[-1]))
-    u = sol.y[:2].T
-    if not np.all(surface.domain.contains(u)):
-        first = int(np.argmin(surface.domain.contains(u)))
-        raise DevelopmentFailed(_kernels.LEFT_DOMAIN, sol.y[:, first], float(sol.t[first]))
-    return RolledPath(surface, sol.t, surface.domain.wrap(u), sol.y[3:5].T, sol.y[2],
-                      np.array([samples - 1]))
+    return RolledPath(surface, sol.t, dom.wrap(sol.y[:2].T), sol.y[3:5].T, sol.y[2],
+                      np.array([len(sol.t) - 1]))

@@ -124,7 +124,7 @@ class LocalLocalPlanner:
     mode : ``"tuned"`` (default) or ``"paper"``.
     quanta : ``"pair"`` (default) or ``"commutator"``.
     max_maneuvers : bound on the predicted count; planning stops before rolling beyond it.
-    max_step : sample spacing of the rolled trajectory (default size / 200).
+    max_step : sample spacing of the rolled trajectory (default: dense_sample_spacing).
     """
 
     surface: Surface

@@ -8,7 +8,8 @@ contact-equation code of :mod:`ompl_rolling.geometry` and
 
 - :mod:`.bodies`: convex bodies given by their support function.
 - :mod:`.rigid_body`: a reference roller integrating ``(R, t)`` directly.
-- :mod:`.verifier`: the checks of ROLLING_MATH §7.
+- :mod:`.verifier`: the checks of ROLLING_MATH §7 (with its own SO(3) helpers,
+  kept private so that nothing here shares code with the package's pose module).
 """
 
 from .bodies import ConvexBody, EllipsoidBody, SphereBody, body_of
@@ -18,9 +19,6 @@ from .verifier import (
     ObstacleDistance,
     VerificationInputError,
     VerificationReport,
-    rotation_angle,
-    rotation_exp,
-    rotation_log,
     slip_residuals,
     verify_trajectory,
 )
@@ -38,9 +36,6 @@ __all__ = [
     "nearest_rotation",
     "roll_rigid_body",
     "rolling_angular_velocity",
-    "rotation_angle",
-    "rotation_exp",
-    "rotation_log",
     "slip_residuals",
     "verify_trajectory",
 ]

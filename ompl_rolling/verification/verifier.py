@@ -17,9 +17,11 @@ Checks
     vector, ``Δc`` the contact step), is compared with the contact step length.
     See :func:`slip_residuals` for why this is O(h⁵) for pure rolling.
 ``no_spin``
-    ``Σ |r_z| / Σ |r|`` over the incremental world rotation vectors.
+    ``Σ |r_z| / Σ |r|`` over the incremental world rotation vectors, and per step
+    ``|r_z| / |r|`` at most ``SPIN_STEP_FACTOR`` times the same tolerance.
 ``sampling``
-    Contact steps at most ``body.size / 100``, unless certified by clearance.
+    Dense samples: contact steps at most ``body.size / 100`` and no body point
+    moving more than ``body.size / 25`` per step.
 ``obstacles``
     Every sample is collision free and every step is certified by clearance or
     dense.
@@ -48,6 +50,10 @@ __all__ = [
     "slip_residuals",
     "verify_trajectory",
 ]
+
+
+#: The per-step spin ratio may be this many times the trajectory's spin tolerance.
+SPIN_STEP_FACTOR = 10.0
 
 
 class VerificationInputError(OmplRollingError, ValueError):
@@ -365,14 +371,15 @@ def verify_trajectory(
         Bound on the start/goal rotation angle error (rad).
     obstacles : ObstacleDistance, optional
         Object with ``distance(R, t) -> float``; enables the ``obstacles``
-        check and lets clearance certify coarse steps in ``sampling``.
+        check, in which clearance may certify a step that is not dense.
     rest_tolerance : float, optional
         Bound on the lowest point's height and on the contact error (m);
         default ``1e-9 * body.size``.
     slip_tolerance : float
         Bound on the per-step slip ratio (dimensionless).
     spin_tolerance : float
-        Bound on ``Σ|r_z| / Σ|r|`` (dimensionless).
+        Bound on ``Σ|r_z| / Σ|r|`` (dimensionless); each step's ratio may be
+        ``SPIN_STEP_FACTOR`` times larger.
 
     Returns
     -------
@@ -460,31 +467,47 @@ def verify_trajectory(
         i_s if max_ratio > slip_tolerance else None,
     ))
 
+    # Spin: summed over the trajectory, and per step, so that a pivot in place or a
+    # yaw hidden in one step fails even in a long roll. Pure rolling leaves per step
+    # only the O(θ³) Magnus term, a ratio ≲ θ²/12 (≤ 2e-4 at the 0.05 rad a dense step allows).
     total = float(theta.sum())
     spin = float(np.abs(r[:, 2]).sum() / total) if total > 0.0 else 0.0
-    per_step = np.abs(r[:, 2]) / np.maximum(theta, 1e-300)
+    per_step = np.abs(r[:, 2]) / np.maximum(theta, 1e-12)
+    step_limit = SPIN_STEP_FACTOR * spin_tolerance
     i_sp = int(np.argmax(per_step)) if per_step.size else None
+    worst_step = float(per_step[i_sp]) if per_step.size else 0.0
+    spin_ok = spin <= spin_tolerance and worst_step <= step_limit
     checks.append(Check(
-        "no_spin", spin <= spin_tolerance, spin, spin_tolerance,
+        "no_spin", spin_ok, spin, spin_tolerance,
         f"Σ|r_z| / Σ|r| over {len(theta)} steps, total rotation {total:.4g} rad; "
-        f"max per step {per_step.max() if per_step.size else 0.0:.3e}",
-        i_sp if spin > spin_tolerance else None,
+        f"max per step {worst_step:.3e} (limit {step_limit:.1e})",
+        i_sp if not spin_ok else None,
     ))
 
-    # obstacles (needed before sampling: clearance may certify coarse steps) ------
-    # Steps are differences of sampled positions: allow their round-off, so that
-    # sampling at exactly size/100 counts as dense.
-    dense = step <= size / 100.0 * (1.0 + 1e-9)
-    certified = dense.copy()
+    # sampling: the step checks above and the obstacle check between samples are only
+    # meaningful for dense samples. A step is dense when its contact moves at most
+    # size/100 and no body point moves more than size/25 (|Δt| + θ·bounding radius):
+    # the second bound matters on strongly curved bodies, where a short contact step
+    # can be a large rotation. Round-off in the differences is allowed for.
+    motion = np.linalg.norm(t[1:] - t[:-1], axis=-1) + theta * float(body.bounding_radius)
+    slack = 1.0 + 1e-9
+    dense = (step <= size / 100.0 * slack) & (motion <= size / 25.0 * slack)
+    coarse = np.flatnonzero(~dense)
+    checks.append(Check(
+        "sampling", not coarse.size, float(step[coarse].max()) if coarse.size else 0.0, size / 100.0,
+        f"max contact step (m) of the steps that are not dense; max body-point motion per step "
+        f"{motion.max() if motion.size else 0.0:.3e} m (limit {size / 25.0:.3e})",
+        int(coarse[0]) if coarse.size else None,
+    ))
+
+    # obstacles: every sample free, every step certified by clearance or dense ----------
     if obstacles is not None:
         d = np.empty(n)
         for i in range(n):
             d[i] = float(obstacles.distance(R[i], t[i]))
             if not np.isfinite(d[i]):
                 raise VerificationInputError(f"obstacles.distance: non-finite value {float(d[i])!r} at sample {i}")
-        motion = np.linalg.norm(t[1:] - t[:-1], axis=-1) + theta * float(body.bounding_radius)
-        by_clearance = d[:-1] + d[1:] > motion
-        certified = dense | by_clearance
+        certified = dense | (d[:-1] + d[1:] > motion)
         collide = np.flatnonzero(d <= 0.0)
         uncert = np.flatnonzero(~certified)
         parts = [f"min body-obstacle distance (m) over {n} samples"]
@@ -497,15 +520,6 @@ def verify_trajectory(
             "obstacles", not (collide.size or uncert.size), float(d.min()), 0.0,
             "; ".join(parts), min(first) if first else None,
         ))
-
-    bad = np.flatnonzero(~certified)
-    worst = float(step[bad].max()) if bad.size else 0.0
-    checks.append(Check(
-        "sampling", not bad.size, worst, size / 100.0,
-        f"max contact step (m) not certified by clearance; max step overall "
-        f"{step.max() if step.size else 0.0:.3e}",
-        int(bad[0]) if bad.size else None,
-    ))
 
     # start / goal --------------------------------------------------------------
     for label, target, i in (("start", start_t, 0), ("goal", goal_t, n - 1)):
