@@ -30,7 +30,7 @@ def loop_segments(surface, base, side: float, loops: int):
     for _ in range(loops):
         for a, b in zip(corners, corners[1:] + corners[:1]):
             g = orl.log_map(surface, a, b)
-            segments.append([-g.direction - psi, g.length])  # plane heading α = -β - ψ
+            segments.append([orl.plane_heading(g.direction, psi), g.length])
             psi += g.holonomy
     return np.array(segments)
 

@@ -7,7 +7,7 @@ verifier of rolled trajectories.
 
 from .errors import (ChartDomainError, GeodesicNotFound, InvalidInputError, NumericalFailure,
                      OmplRollingError)
-from .geometry.development import Development, DevelopmentFailed, develop
+from .geometry.development import Development, DevelopmentFailed, develop, plane_heading
 from .geometry.geodesics import Geodesic, exp_map, log_map, parallel_transport
 from .geometry.surface import ChartDomain, Ellipsoid, ParametricSurface, Sphere, Surface, SurfaceForms
 from .kinematics.pose import (contact_state, matrix_to_quaternion, pose_to_state, quaternion_to_matrix,
@@ -22,6 +22,6 @@ __all__ = [
     "GeodesicNotFound", "InvalidInputError", "NumericalFailure", "OmplRollingError", "ParametricSurface",
     "RolledPath", "RollingState", "Sphere", "Surface", "SurfaceForms", "VerificationReport", "__version__",
     "body_of", "contact_state", "develop", "exp_map", "log_map", "matrix_to_quaternion",
-    "parallel_transport", "pose_to_state", "quaternion_to_matrix", "resting_translation", "roll_curve",
+    "parallel_transport", "plane_heading", "pose_to_state", "quaternion_to_matrix", "resting_translation", "roll_curve",
     "roll_path", "roll_polyline", "rotation_angle", "state_to_pose", "verify_trajectory",
 ]

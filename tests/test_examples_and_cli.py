@@ -48,3 +48,13 @@ def test_cli_info_and_usage_errors(capsys):
     result = subprocess.run([sys.executable, "-m", "ompl_rolling.cli", "no-such-command"],
                             capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 2 and "invalid choice" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_trajectory_document_keeps_arc_curvatures(triaxial):
+    from ompl_rolling.kinematics.rolling import RollingState, roll_path
+    from ompl_rolling.trajectory import trajectory_document
+
+    segments = [[0.3, 0.02, 12.0], [1.0, 0.01, 0.0]]
+    state = RollingState.of(triaxial.support_chart([0, 0, -1.0]), [0.0, 0.0], 0.0)
+    doc = trajectory_document(roll_path(triaxial, state, segments), segments)
+    assert doc["segments"] == [{"heading": 0.3, "length": 0.02, "curvature": 12.0}, {"heading": 1.0, "length": 0.01}]

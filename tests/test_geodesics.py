@@ -71,6 +71,18 @@ def test_log_map_finds_the_shortest_geodesic_on_the_sphere(sphere):
         assert abs(g.length - expected) < 1e-11, (a, b, g.length, expected)
 
 
+def test_log_map_is_symmetric_on_ellipsoids(spheroid, triaxial):
+    rng = np.random.default_rng(15)
+    for surface in (spheroid, triaxial):
+        for _ in range(10):
+            a, b = random_interior_points(surface, 2, rng, margin=0.4)
+            forward, backward = log_map(surface, a, b), log_map(surface, b, a)
+            assert forward.length == pytest.approx(backward.length, abs=1e-10 * surface.size)
+            # Each end direction is the other's start direction reversed.
+            assert math.remainder(forward.end_direction - backward.direction - math.pi, 2 * math.pi) == \
+                pytest.approx(0.0, abs=1e-8)
+
+
 def test_log_map_reports_failure_instead_of_a_wrong_geodesic(sphere, spheroid):
     u0 = bottom_of(spheroid)
     with pytest.raises(GeodesicNotFound, match="did not converge after 1 iterations"):
@@ -92,9 +104,7 @@ def test_exp_map_leaving_the_domain_is_reported(spheroid):
 
 def test_parallel_transport_on_the_sphere_follows_gauss_bonnet(sphere):
     """Transport round a geodesic triangle turns a vector by the enclosed area / r² (octant: π/2)."""
-    # The octant triangle with vertices on the y, -z and x... axes is awkward at the chart pole (x),
-    # so use a small geodesic triangle and compare with the spherical excess by l'Huilier's theorem.
-    rng = np.random.default_rng(13)
+    # A small geodesic triangle, against the spherical excess by l'Huilier's theorem.
     u0 = bottom_of(sphere)
     pts = [u0, exp_map(sphere, u0, 0.3, 0.06).end, exp_map(sphere, u0, 1.6, 0.05).end]
     angle = 0.7
@@ -106,5 +116,6 @@ def test_parallel_transport_on_the_sphere_follows_gauss_bonnet(sphere):
     s = (a + b + c) / 2
     excess = 4 * math.atan(math.sqrt(math.tan(s / 2) * math.tan((s - a) / 2) * math.tan((s - b) / 2) * math.tan((s - c) / 2)))
     turned = math.remainder(angle - 0.7, 2 * math.pi)
-    assert abs(abs(turned) - excess) < 1e-10, (turned, excess)
-    assert rng is not None
+    # The vertices run counter-clockwise seen from outside (0.3 rad, then 1.6 rad from x_o
+    # towards y_o, with z_o outward): the transported vector turns counter-clockwise by the excess.
+    assert turned == pytest.approx(excess, abs=1e-10)

@@ -73,3 +73,11 @@ def test_quaternions():
         quaternion_to_matrix([0, 0, 0, 0], field="goal.orientation")
     with pytest.raises(InvalidInputError, match=r"start.orientation: expected a finite quaternion"):
         quaternion_to_matrix([0, 0, float("nan"), 1], field="start.orientation")
+
+
+def test_pose_off_the_plane_is_rejected(spheroid):
+    u, x, psi = random_states(spheroid, 3, 24)
+    R, t = state_to_pose(spheroid, u, x, psi)
+    t[1, 2] += 0.05
+    with pytest.raises(InvalidInputError, match=r"t: the body's lowest point is 0.05 m off the plane"):
+        pose_to_state(spheroid, R, t)

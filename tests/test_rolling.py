@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from ompl_rolling.geometry.development import plane_heading
 from ompl_rolling.geometry.geodesics import exp_map, log_map
 from ompl_rolling.kinematics.pose import rotation_angle
 from ompl_rolling.kinematics.rolling import RollingState, roll_curve, roll_path, roll_polyline
@@ -51,7 +52,7 @@ def _geodesic_polygon(surface, vertices):
     segments, psi = [], 0.0
     for a, b in zip(vertices, vertices[1:] + vertices[:1]):
         g = log_map(surface, a, b)
-        segments.append([-g.direction - psi, g.length])  # β = -α - ψ at the start of the side
+        segments.append([plane_heading(g.direction, psi), g.length])
         psi += g.holonomy
     return segments
 
@@ -103,19 +104,21 @@ def test_gauss_bonnet_holonomy_of_closed_loops(name, request):
     state = RollingState.of(base, [0.0, 0.0], 0.0)
     path = roll_polyline(surface, state, segments, max_step=2e-5)
     np.testing.assert_allclose(surface.point(path.u[-1]), surface.point(base), atol=1e-12)
-    holonomy = abs(path.psi[-1] - path.psi[0])
-    # Independent 1: the solid angle of the Gauss image of the loop (closed-form normals ∝ D⁻¹p).
+    holonomy = path.psi[-1] - path.psi[0]
+    # Independent 1: the solid angle of the Gauss image of the loop (closed-form normals ∝ D⁻¹p),
+    # signed counter-clockwise seen from outside. Parallel transport round a loop turns a vector
+    # by +∫∫K dA counter-clockwise, and body angles change by -Δψ, so Δψ = -Ω.
     p = surface.point(path.u[:-1])
     normals = p / np.square(axes)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    solid_angle = abs(_gauss_map_solid_angle(normals))
+    solid_angle = _gauss_map_solid_angle(normals)
     print(f"{name}: holonomy {holonomy:.12f}, solid angle {solid_angle:.12f}", end=" ")
-    assert solid_angle == pytest.approx(holonomy, rel=1e-7)
-    # Independent 2: quadrature of the closed-form K over the chart region (chord error ~ (h κ)² ≲ 1e-7).
+    assert -solid_angle == pytest.approx(holonomy, rel=1e-8)
+    # Independent 2: quadrature of the closed-form K over the chart region (chord error ~ (h κ)² ≲ 1e-8).
     integral = _chart_quadrature_of_curvature(surface, axes, path.u[:-1])
     print(f"quadrature {integral:.12f}")
-    assert integral == pytest.approx(holonomy, rel=1e-7)
-    assert holonomy > 0.01  # a loop that actually encloses curvature
+    assert integral == pytest.approx(abs(holonomy), rel=1e-8)
+    assert abs(holonomy) > 0.01  # a loop that actually encloses curvature
 
 
 def test_arcs_agree_with_the_general_curve_integrator(triaxial):
@@ -159,3 +162,16 @@ def test_samples_are_dense_and_include_segment_ends(spheroid):
     assert np.max(np.diff(path.s)) <= 1e-3 + 1e-15
     np.testing.assert_allclose(path.s[path.segment_ends], np.cumsum([0.01, 0.0173, 0.004]), atol=1e-15)
     np.testing.assert_allclose(np.linalg.norm(np.diff(path.x, axis=0), axis=1), np.diff(path.s), atol=1e-14)
+
+
+def test_general_curve_stops_at_the_chart_boundary(sphere):
+    """roll_curve checks the domain continuously, not only at its samples."""
+    from ompl_rolling.geometry.development import DevelopmentFailed
+
+    # From u1 = 0.3 straight over the chart pole at u1 = 0 (domain: u1 > 0.02).
+    state = RollingState.of([0.3, 0.0], [0.0, 0.0], 0.0)
+    with pytest.raises(DevelopmentFailed, match=r"left the chart's regular domain") as failure:
+        roll_curve(sphere, state, lambda s: math.pi, 0.04, max_step=0.02)
+    assert failure.value.s_reached == pytest.approx(0.028, abs=1e-6)
+    path = roll_curve(sphere, state, lambda s: 0.0, 0.01)
+    assert np.max(np.diff(path.s)) <= 0.1 / 200 + 1e-15 and path.s[-1] == 0.01

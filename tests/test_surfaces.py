@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from ompl_rolling.errors import ChartDomainError, InvalidInputError
+from ompl_rolling.errors import ChartDomainError, InvalidInputError, NumericalFailure
 from ompl_rolling.geometry.surface import ChartDomain, Ellipsoid, ParametricSurface, Sphere
 
 from conftest import PAPER_SPHEROID, TRIAXIAL, random_interior_points
@@ -148,3 +148,62 @@ def test_parametric_surface_rejects_bad_charts(spheroid):
         ParametricSurface(lambda u1, u2: {"x": u1}, spheroid.domain)
     with pytest.raises(InvalidInputError, match="domain"):
         ParametricSurface(_ellipsoid_chart, ChartDomain((1.0, 0.0), (0.5, 1.0)))
+
+
+def test_curvature_and_torsion_forms_against_frame_derivatives(triaxial):
+    """K_o = [x_o y_o]ᵀ [∂z_o/∂u ∂z_o/∂v] M_o⁻¹ and T_o = y_oᵀ [∂x_o/∂u ∂x_o/∂v] M_o⁻¹, with the
+    frame derivatives by central differences of the frame (a first-derivative quantity)."""
+    u = random_interior_points(triaxial, 30, np.random.default_rng(7))
+    f = triaxial.forms(u)
+    h = 1e-6
+    dF = np.stack([(triaxial.frame(u + h * e) - triaxial.frame(u - h * e)) / (2 * h) for e in np.eye(2)], axis=-1)
+    M_inv = np.linalg.inv(f.metric)
+    E = f.frame[..., :2]  # (n, 3, 2)
+    K_fd = np.einsum("nri,nrj->nij", E, dF[:, :, 2, :]) @ M_inv
+    T_fd = np.einsum("nr,nrj->nj", f.frame[..., 1], dF[:, :, 0, :])[:, None, :] @ M_inv
+    np.testing.assert_allclose(f.curvature, K_fd, atol=1e-7 * np.abs(f.curvature).max())
+    np.testing.assert_allclose(f.torsion, T_fd[:, 0, :], atol=1e-7 * np.abs(f.torsion).max())
+
+
+@pytest.mark.parametrize("axes", [(0.09, 0.12, 0.06), (0.06, 0.09, 0.12)])
+def test_longest_axis_along_y_or_z(axes):
+    """The chart's poles follow the longest axis; the forms stay right (closed-form K, outward z_o)."""
+    surface = Ellipsoid(axes)
+    assert surface.polar_axis == int(np.argmax(axes))
+    u = random_interior_points(surface, 100, np.random.default_rng(8))
+    f = surface.forms(u)
+    grad = f.point / np.square(axes)
+    np.testing.assert_allclose(f.frame[..., 2], grad / np.linalg.norm(grad, axis=-1, keepdims=True), atol=1e-13)
+    np.testing.assert_allclose(f.gaussian_curvature, ellipsoid_gaussian_curvature(axes, f.point), rtol=1e-11)
+    assert surface.max_curvature == pytest.approx(max(axes) / min(axes) ** 2)
+
+
+def test_bad_normals_and_poles_are_named(spheroid):
+    with pytest.raises(InvalidInputError, match=r"normal: expected finite non-zero 3-D directions"):
+        spheroid.support_chart([0.0, 0.0, 0.0])
+    with pytest.raises(ChartDomainError, match=r"normal: its support point is at a pole of the chart"):
+        spheroid.support_chart([1.0, 0.0, 0.0])
+    with pytest.raises(ChartDomainError, match=r"u: outside the chart domain"):
+        spheroid.forms([0.0, 0.3])
+
+
+def _chart_with_a_nan_band(u1, u2):
+    # A sphere chart that is NaN on a band 0.509 < u1 < 0.541, between the points the
+    # constructor samples: as a user's chart can be where a sqrt goes negative.
+    z = math.nan if 0.509 < u1 < 0.541 else -0.1 * math.cos(u1)
+    return (0.1 * math.sin(u1) * math.cos(u2), -0.1 * math.sin(u1) * math.sin(u2), z)
+
+
+def test_non_finite_chart_values_stop_the_integration():
+    """A NaN in the chart never comes back as a successful roll."""
+    from ompl_rolling.geometry.development import DevelopmentFailed, develop
+
+    surface = ParametricSurface(_chart_with_a_nan_band, ChartDomain((0.05, -math.pi), (1.0, math.pi), (False, True)))
+    frame = surface.frame([0.3, 0.0])
+    assert frame[2, 2] < 0  # outward at the bottom: this chart is oriented right
+    # Body direction +u1 is x_o: roll along the plane heading -β = 0 with ψ = 0, sampled
+    # densely (a meridian of a sphere is so easy that unsampled steps could jump the band).
+    with pytest.raises(DevelopmentFailed, match=r"stopped after 0\.02\d* m: .*non-finite chart values"):
+        develop(surface, [0.3, 0.0], 0.0, [0.0, 0.0], [0.0], [0.06], max_step=1e-3)
+    with pytest.raises(NumericalFailure, match="singular or non-finite chart derivatives"):
+        surface.forms([0.52, 0.0])

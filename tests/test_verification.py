@@ -292,6 +292,24 @@ def test_yawing_each_pose_about_its_own_contact_is_also_slip():
     assert rep["no_slip"].value == pytest.approx(phi[-1], rel=2e-2)
 
 
+def test_a_pivot_in_place_fails_no_spin_even_in_a_long_roll():
+    """1e-4 rad of pure yaw about the contact, inserted as one extra sample of a 2 rad roll:
+    below the whole-trajectory spin tolerance, but the per-step bound catches it."""
+    body, res = rolled(TRIAXIAL)
+    k = len(res.R) // 2
+    c = np.r_[res.contact[k], 0.0]
+    yaw = rotz(1e-4)
+    R = np.concatenate([res.R[:k + 1], [yaw @ res.R[k]], [yaw @ Ri for Ri in res.R[k + 1:]]])
+    t = np.concatenate([res.t[:k + 1], [yaw @ (res.t[k] - c) + c],
+                        [yaw @ (ti - c) + c for ti in res.t[k + 1:]]])
+    contact = np.concatenate([res.contact[:k + 1], [res.contact[k]],
+                              [(yaw @ np.r_[ci, 0.0] - yaw @ c + c)[:2] for ci in res.contact[k + 1:]]])
+    rep = verify_trajectory(body, R, t, contact)
+    assert rep["no_spin"].value < 1e-4  # the summed ratio alone would pass
+    assert not rep["no_spin"].passed and rep["no_spin"].index == k, rep.summary()
+    assert rep["no_slip"].passed and rep["resting"].passed and rep["contact"].passed
+
+
 def test_lifted_pose_fails_resting_and_wrong_contact_fails_contact():
     body, res = rolled(SPHEROID)
     t = res.t.copy()

@@ -76,6 +76,13 @@ def forms_at(D, F, M, K, T, G):
     Christoffel symbols ``G[k, i, j] = Γ^k_ij``. Returns the Gaussian curvature.
     """
     m11, m12, m22, T[0], T[1] = metric_and_torsion(D)
+    if m22 == 0.0:  # singular or non-finite chart: NaN forms, which the caller reports
+        F[:] = np.nan
+        M[:] = np.nan
+        K[:] = np.nan
+        T[:] = np.nan
+        G[:] = np.nan
+        return np.nan
     for r in range(3):
         F[r, 0] = D[1, r] / m11
         F[r, 1] = (D[2, r] - m12 * F[r, 0]) / m22

@@ -28,6 +28,15 @@ DEFAULT_TOLERANCE = 1e-12
 MAX_STEPS = 2_000_000
 
 
+def plane_heading(body_direction, psi):
+    """Plane heading α that rolls the body direction β (Gauss-frame angle) at state angle ψ.
+
+    ``R_ψ (cos α, sin α) = (cos β, sin β)`` gives ``β = -α - ψ`` (ROLLING_MATH.md §2),
+    so ``α = -β - ψ``: the one place this relation is written in Python.
+    """
+    return -body_direction - psi
+
+
 class DevelopmentFailed(NumericalFailure):
     """The integration stopped early (left the chart domain, or a singularity)."""
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import GeodesicNotFound, InvalidInputError
 from . import _kernels
-from .development import DEFAULT_TOLERANCE, develop
+from .development import DEFAULT_TOLERANCE, develop, plane_heading
 from .surface import Surface
 
 
@@ -63,7 +63,7 @@ def exp_map(surface: Surface, u, direction: float, length: float, *,
         raise InvalidInputError("direction", direction, "expected a finite angle")
     if not (np.isfinite(length) and length >= 0):
         raise InvalidInputError("length", length, "expected a finite non-negative length")
-    dev = develop(surface, u, 0.0, (0.0, 0.0), [-direction], [length],
+    dev = develop(surface, u, 0.0, (0.0, 0.0), [plane_heading(direction, 0.0)], [length],
                   tolerance=tolerance, max_step=max_step)
     directions = direction - dev.psi
     return Geodesic(start=dev.u[0], direction=float(direction), length=float(length),

@@ -142,6 +142,10 @@ class Surface:
         if not np.all(self.domain.contains(u)):
             self.check_in_domain(u)
         P, F, M, K, T, KG, G = _kernels.forms_batch(self._derivs, self._params, u)
+        if not np.all(np.isfinite(KG)):
+            bad = u[~np.isfinite(KG)][:3]
+            raise NumericalFailure(f"{self!r}: singular or non-finite chart derivatives at u = "
+                                   f"{np.round(bad, 6).tolist()}")
         return SurfaceForms(P.reshape(shape + (3,)), F.reshape(shape + (3, 3)),
                             M.reshape(shape + (2, 2)), K.reshape(shape + (2, 2)),
                             T.reshape(shape + (2,)), KG.reshape(shape),
@@ -417,7 +421,10 @@ class ParametricSurface(Surface):
         if not np.all(np.isfinite(points)):
             raise InvalidInputError("chart", name, "returns non-finite points inside its domain")
         self.size = float(np.max(np.linalg.norm(points, axis=-1)))
-        forms = self.forms(grid)
+        try:
+            forms = self.forms(grid)
+        except NumericalFailure as exc:
+            raise InvalidInputError("chart", name, f"not regular inside its domain ({exc})") from None
         # Sampled, with a margin for the peaks between grid points.
         self.max_curvature = 1.2 * float(np.max(np.linalg.eigvalsh(0.5 * (forms.curvature + forms.curvature.swapaxes(-1, -2)))))
         normals = forms.frame[..., 2]

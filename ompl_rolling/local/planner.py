@@ -35,6 +35,7 @@ import numpy as np
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.surface import Surface
 from ..kinematics.rolling import RolledPath, RollingState, roll_polyline
+from ..geometry.development import plane_heading
 from ..geometry.geodesics import log_map
 from .lattice import closest_lattice_vector, covering_radius, interleaved_order
 from .loops import Loop, commutator, compose
@@ -163,7 +164,7 @@ class LocalLocalPlanner:
                 g = log_map(surface, start.u, goal.u)
             except NumericalFailure as exc:
                 raise LocalPlanningFailed(f"step 1: {exc}") from exc
-            heading = -g.direction - psi
+            heading = plane_heading(g.direction, psi)
             segments.append(np.array([[heading, g.length]]))
             x = x + g.length * np.array([math.cos(heading), math.sin(heading)])
             psi += g.holonomy

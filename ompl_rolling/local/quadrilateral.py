@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError, NumericalFailure
-from ..geometry.development import DevelopmentFailed
+from ..geometry.development import DevelopmentFailed, plane_heading
 from ..geometry.geodesics import Geodesic, exp_map
 from ..geometry.surface import Surface
 
@@ -192,7 +192,7 @@ def geodesic_quadrilateral(surface: Surface, u_base, psi: float, theta: float, r
     segments = np.empty((4, 2))
     running = psi
     for k, (beta, length, holonomy) in enumerate(sides):
-        segments[k] = (_wrap(-beta - running), length)
+        segments[k] = (_wrap(plane_heading(beta, running)), length)
         running += holonomy
 
     rho1, rho1_prime = float(t[0]), float(t[1])
