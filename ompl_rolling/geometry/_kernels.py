@@ -407,3 +407,47 @@ def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol
         if not improved:
             return NOT_CONVERGED, v, norm, it
     return (OK if norm <= tolerance else NOT_CONVERGED), v, norm, max_iter
+
+
+class SurfaceKernels:
+    """The kernels above specialised to one derivative function.
+
+    Passing a compiled function as an argument costs numba a type lookup of tens of
+    microseconds on every call from Python, more than a short geodesic takes; these
+    wrappers capture it as a compile-time constant instead.
+    """
+
+    def __init__(self, derivs):
+        @njit
+        def develop_(params, lower, upper, periodic, y0, headings, lengths, curvatures,
+                     rtol, atol, h_init, max_step, record, max_steps):
+            return develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curvatures,
+                           rtol, atol, h_init, max_step, record, max_steps)
+
+        @njit
+        def shoot_(params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init, tolerance, max_iter):
+            return shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init,
+                         tolerance, max_iter)
+
+        @njit
+        def forms_(params, U):
+            return forms_batch(derivs, params, U)
+
+        @njit
+        def derivatives_(params, U):
+            return derivatives_batch(derivs, params, U)
+
+        self.develop = develop_
+        self.shoot = shoot_
+        self.forms = forms_
+        self.derivatives = derivatives_
+
+
+_SPECIALISED: dict = {}
+
+
+def kernels_for(derivs) -> SurfaceKernels:
+    """The (shared) specialised kernels of a derivative function."""
+    if derivs not in _SPECIALISED:
+        _SPECIALISED[derivs] = SurfaceKernels(derivs)
+    return _SPECIALISED[derivs]

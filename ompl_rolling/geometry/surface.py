@@ -124,6 +124,10 @@ class Surface:
     _derivs = None
     _params: np.ndarray
 
+    @property
+    def _kernels(self) -> _kernels.SurfaceKernels:
+        return _kernels.kernels_for(self._derivs)
+
     # -- point-wise geometry -------------------------------------------------
     def derivatives(self, u) -> np.ndarray:
         """Chart derivatives (..., 6, 3): rows f, f_u, f_v, f_uu, f_uv, f_vv.
@@ -131,7 +135,7 @@ class Surface:
         Not checked against the domain (finite differences step a little outside it);
         :meth:`forms` is."""
         u, shape = _flatten_points(u)
-        return _kernels.derivatives_batch(self._derivs, self._params, u).reshape(shape + (6, 3))
+        return self._kernels.derivatives(self._params, u).reshape(shape + (6, 3))
 
     def forms(self, u) -> SurfaceForms:
         """Frame, forms, curvature and Christoffel symbols at u (..., 2).
@@ -141,7 +145,7 @@ class Surface:
         u, shape = _flatten_points(u)
         if not np.all(self.domain.contains(u)):
             self.check_in_domain(u)
-        P, F, M, K, T, KG, G = _kernels.forms_batch(self._derivs, self._params, u)
+        P, F, M, K, T, KG, G = self._kernels.forms(self._params, u)
         if not np.all(np.isfinite(KG)):
             bad = u[~np.isfinite(KG)][:3]
             raise NumericalFailure(f"{self!r}: singular or non-finite chart derivatives at u = "
