@@ -18,6 +18,7 @@ demo: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_geometry.py --out benchmarks/results/geometry.json
+	$(PY) benchmarks/bench_local.py --out benchmarks/results/local.json
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -62,7 +62,7 @@ def main(argv=None) -> int:
                         plan = planner.plan(start, goal, LocalTolerance(eps, eps, eps))
                     except LocalPlanningFailed as exc:
                         failures += 1
-                        reasons.add(str(exc).split(":")[0])
+                        reasons.add("over the maneuver bound" if "max_maneuvers" in str(exc) else str(exc)[:60])
                         continue
                     times.append(time.perf_counter() - t0)
                     lengths.append(plan.rolled_length)

@@ -76,10 +76,12 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
     """The shortest geodesic from ``u_from`` to ``u_to``, by Newton shooting.
 
     ``tolerance`` is the allowed miss distance in metres (default 1e-11 × size).
-    Newton's method starts from the first-order guess ``M_o Δu`` and is run from
-    both ends; the shorter converged geodesic is kept. It is rejected if it is
-    longer than the chart's straight path between the points, which is a curve
-    joining them, so an upper bound on the distance.
+    Newton's method starts from the first-order guess ``M_o Δu``. A geodesic shorter
+    than ``π / κ_max`` is the shortest one (Klingenberg: the injectivity radius of a
+    closed convex surface with Gaussian curvature at most κ_max² is at least that);
+    a longer one is also shot from the other end, the shorter is kept, and it is
+    rejected if it is longer than the chart's straight path between the points (a
+    curve joining them, so an upper bound on the distance).
 
     Raises
     ------
@@ -93,11 +95,13 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
     if tolerance is None:
         tolerance = 1e-11 * surface.size
     where = f"from u = {np.round(u_from, 6).tolist()} to u = {np.round(u_to, 6).tolist()}"
-    forward = _shoot(surface, u_from, u_to, tolerance, max_iterations)
-    backward = _shoot(surface, u_to, u_from, tolerance, max_iterations)
     candidates = []
+    forward = _shoot(surface, u_from, u_to, tolerance, max_iterations)
     if forward[0] == _kernels.OK:
         candidates.append((float(np.hypot(*forward[1])), math.atan2(forward[1][1], forward[1][0])))
+        if candidates[0][0] < math.pi / surface.max_curvature:
+            return exp_map(surface, u_from, candidates[0][1], candidates[0][0], max_step=max_step)
+    backward = _shoot(surface, u_to, u_from, tolerance, max_iterations)
     if backward[0] == _kernels.OK:
         # Run the geodesic found from the far end backwards: its arrival direction, reversed.
         length = float(np.hypot(*backward[1]))

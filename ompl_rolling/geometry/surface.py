@@ -429,8 +429,9 @@ class ParametricSurface(Surface):
             forms = self.forms(grid)
         except NumericalFailure as exc:
             raise InvalidInputError("chart", name, f"not regular inside its domain ({exc})") from None
-        # Sampled, with a margin for the peaks between grid points.
-        self.max_curvature = 1.2 * float(np.max(np.linalg.eigvalsh(0.5 * (forms.curvature + forms.curvature.swapaxes(-1, -2)))))
+        # Sampled, with a margin for peaks between grid points (the log map relies on it
+        # being an upper bound).
+        self.max_curvature = 1.5 * float(np.max(np.linalg.eigvalsh(0.5 * (forms.curvature + forms.curvature.swapaxes(-1, -2)))))
         normals = forms.frame[..., 2]
         if np.mean(np.sum(normals * points, axis=-1) > 0) < 0.5:
             raise InvalidInputError("chart", name, "f_u1 × f_u2 points inward; swap u1 and u2")
