@@ -1,0 +1,83 @@
+"""The one result type of a rolling plan."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry.surface import Surface
+from ..kinematics.pose import state_to_pose
+from ..kinematics.rolling import RollingState
+
+
+@dataclass(frozen=True)
+class RollingPlan:
+    """A planned rolling motion from ``start``.
+
+    Attributes
+    ----------
+    status : ``"exact"`` (final errors within the tolerance) or ``"approximate"``.
+    final_error : ``{"position": m, "orientation": rad}`` of the final state to the goal.
+    segments : (n, 2) plane polyline (heading rad, length m) rolled from ``start``.
+    s, u, x, psi : dense samples (arc length; chart point; plane contact; ψ).
+    stats : planning time (s), rolled length (m), maneuvers, predicted maneuvers,
+        local plans, rejected local plans, replans, collision checks, ...
+    reason : why planning stopped where it did (empty when exact).
+    """
+
+    surface: Surface
+    start: RollingState
+    goal: RollingState
+    status: str
+    final_error: dict
+    segments: np.ndarray
+    s: np.ndarray
+    u: np.ndarray
+    x: np.ndarray
+    psi: np.ndarray
+    stats: dict = field(default_factory=dict)
+    reason: str = ""
+
+    @property
+    def final_state(self) -> RollingState:
+        return RollingState(self.u[-1].copy(), self.x[-1].copy(), float(self.psi[-1]))
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses (R (m, 3, 3), t (m, 3)) at every sample."""
+        return state_to_pose(self.surface, self.u, self.x, self.psi)
+
+    @property
+    def segment_ends(self) -> np.ndarray:
+        """Sample index of every segment end (every one is a sample)."""
+        return np.searchsorted(self.s, np.cumsum(self.segments[:, 1]) - 1e-12)
+
+
+def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str, planning_time: float) -> RollingPlan:
+    """Concatenate local plans into one :class:`RollingPlan` with its errors and counts."""
+    surface = problem.surface
+    if plans:
+        segments = np.concatenate([p.segments for p in plans])
+        pieces_s, offset = [], 0.0
+        for k, p in enumerate(plans):
+            first = 0 if k == 0 else 1  # each plan starts where the previous one ended
+            pieces_s.append(p.path.s[first:] + offset)
+            offset += p.path.s[-1]
+        s = np.concatenate(pieces_s)
+        u = np.concatenate([p.path.u[(0 if k == 0 else 1):] for k, p in enumerate(plans)])
+        x = np.concatenate([p.path.x[(0 if k == 0 else 1):] for k, p in enumerate(plans)])
+        psi = np.concatenate([p.path.psi[(0 if k == 0 else 1):] for k, p in enumerate(plans)])
+        final = plans[-1].final
+    else:
+        segments = np.empty((0, 2))
+        s, u, x, psi = np.zeros(1), start.u[None, :], start.x[None, :], np.array([start.psi])
+        final = start
+    errors = problem.errors(final)
+    exact = errors["position"] <= problem.position_tolerance and errors["orientation"] <= problem.orientation_tolerance
+    stats = {"planning_time": planning_time, "rolled_length": float(s[-1]),
+             "maneuvers": int(sum(p.maneuvers for p in plans)),
+             "predicted_maneuvers": int(sum(p.predicted_maneuvers for p in plans)),
+             "local_plans": len(plans), **stats}
+    return RollingPlan(surface=surface, start=start, goal=problem.goal, status="exact" if exact else "approximate",
+                       final_error=errors, segments=segments, s=s, u=u, x=x, psi=psi, stats=stats,
+                       reason="" if exact else reason)

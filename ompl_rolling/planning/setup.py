@@ -1,0 +1,100 @@
+"""``RollingSetup``: an ``og.SimpleSetup``-style entry point for rolling problems.
+
+    setup = RollingSetup(surface, world)
+    setup.set_start_and_goal(start, goal)          # RollingState each
+    setup.set_planner("RRTstar", neighbourhood=0.16)
+    plan = setup.solve(time=30.0, seed=1)          # a RollingPlan: status, errors, samples, stats
+
+``setup.simple_setup`` is the underlying ``og.SimpleSetup`` with a
+:class:`RollingPlanner` set, for ``ompl.tools.Benchmark``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from ompl import geometric as og
+
+from ..errors import InvalidInputError
+from ..kinematics.rolling import RollingState
+from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem
+from .result import RollingPlan
+from .space import RollingSpace, RollingValidityChecker, quiet_ompl, seed_ompl
+from .steering import SteeringOptions
+
+
+class RollingSetup:
+    """Build the OMPL space, validity checker and planner for one object in one world.
+
+    Parameters
+    ----------
+    surface : the rolling object.
+    world : the obstacles and plane bounds (:class:`ompl_rolling.world.World`).
+    clearance : the clearance (m) the holonomic path keeps from obstacles, so that it runs
+        in a free tube the local plans can use; default 10 % of the object size.
+    log_level : OMPL's console log level.
+    """
+
+    def __init__(self, surface, world, *, clearance: float | None = None, log_level: str = "LOG_WARN"):
+        if world.bounds is None:
+            raise InvalidInputError("workspace.bounds", None, "planning needs bounds for the plane contact")
+        quiet_ompl(log_level)
+        self.surface = surface
+        self.world = world
+        self.rolling_space = RollingSpace(surface, world.bounds)
+        self.simple_setup = og.SimpleSetup(self.rolling_space.space)
+        self.si = self.simple_setup.getSpaceInformation()
+        margin = 0.1 * surface.size if clearance is None else float(clearance)
+        self.validity = RollingValidityChecker(self.si, self.rolling_space, world, margin)
+        self.simple_setup.setStateValidityChecker(self.validity)
+        self.problem: RollingProblem | None = None
+        self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=_default_neighbourhood(surface)))
+        self.planner: RollingPlanner | None = None
+
+    def set_start_and_goal(self, start: RollingState, goal: RollingState, *, position_tolerance: float = 1e-3,
+                           orientation_tolerance: float = 1e-3) -> None:
+        for name, value in (("tolerance.position", position_tolerance), ("tolerance.orientation", orientation_tolerance)):
+            if not (math.isfinite(value) and value > 0):
+                raise InvalidInputError(name, value, "expected a positive number")
+        self.problem = RollingProblem(self.surface, self.world, start, goal, position_tolerance, orientation_tolerance)
+        s, g = self.si.allocState(), self.si.allocState()
+        self.rolling_space.write(s, start)
+        self.rolling_space.write(g, goal)
+        self.simple_setup.setStartAndGoalStates(s, g, 1e-9)
+        self.planner = None
+
+    def set_planner(self, global_planner: str = "RRTstar", *, global_time: float | None = None,
+                    neighbourhood: float | None = None, mode: str = "tuned", quanta: str = "pair",
+                    max_step: float | None = None, max_replans: int = 3) -> None:
+        """Choose the global planner by name and the local steering's parameters."""
+        steering = SteeringOptions(neighbourhood=neighbourhood or _default_neighbourhood(self.surface),
+                                   mode=mode, quanta=quanta, max_step=max_step)
+        self.options = RollingPlannerOptions(global_planner=global_planner,
+                                             global_time=self.options.global_time if global_time is None else global_time,
+                                             steering=steering, max_replans=max_replans)
+        self.planner = None
+
+    def make_planner(self) -> RollingPlanner:
+        """A :class:`RollingPlanner` for the current problem (for ``SimpleSetup`` or ``Benchmark``)."""
+        if self.problem is None:
+            raise InvalidInputError("start", None, "set the start and goal before planning")
+        return RollingPlanner(self.si, self.rolling_space, self.problem, self.options)
+
+    def solve(self, time: float = 10.0, seed: int = 0) -> RollingPlan:
+        """Plan for at most ``time`` seconds with OMPL seeded by ``seed``; the plan, exact or not."""
+        if not (math.isfinite(time) and time > 0):
+            raise InvalidInputError("planner.time", time, "expected a positive number of seconds")
+        seed_ompl(seed)
+        if self.options.global_time is None:
+            self.options = dataclasses.replace(self.options, global_time=min(10.0, 0.2 * time))
+        self.planner = self.make_planner()
+        self.simple_setup.setPlanner(self.planner)
+        self.simple_setup.solve(time)
+        return self.planner.result
+
+
+def _default_neighbourhood(surface) -> float:
+    """Loops up to a third of the object's size: large enough to be cheap (translation per
+    metre rolled grows like ρ²), small enough to stay near the contact."""
+    return 2.0 * surface.size / 3.0

@@ -1,0 +1,165 @@
+"""Iterative local-local steering along a holonomic path γ (paper §2).
+
+From the current exact state, the sub-goal is the farthest point of γ within the
+reach of one local plan; the local plan is rolled and certified collision-free
+(every sample free, every step covered by clearance or dense sampling). A plan that
+fails (a collision, a loop that does not exist, the chart's domain) is retried with
+a nearer sub-goal and, if that is not enough, with smaller loops. When no sub-goal
+can be reached, the caller replans γ from where the steering got to.
+
+Nothing here uses OMPL: γ is a list of states.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import InvalidInputError, NumericalFailure
+from ..geometry.surface import Surface
+from ..kinematics.rolling import RollingState
+from ..local.planner import LocalLocalPlanner, LocalPlan, LocalTolerance
+
+
+@dataclass(frozen=True)
+class SteeringOptions:
+    """How far and how boldly to steer.
+
+    Attributes
+    ----------
+    neighbourhood : radius (m) of the local planner's neighbourhood; loops have sides
+        up to half of it.
+    mode, quanta : the local planner's (see :class:`LocalLocalPlanner`).
+    reach_x : largest plane translation (m) asked of one local plan (default: the
+        neighbourhood).
+    reach_psi : largest change of ψ (rad) asked of one local plan.
+    shrink_limit : how many times a failing step is halved before the loops are made
+        smaller, and how many times the loops are made smaller before giving up.
+    max_step : sample spacing of the rolled motions (m); default dense.
+    """
+
+    neighbourhood: float
+    mode: str = "tuned"
+    quanta: str = "pair"
+    reach_x: float | None = None
+    reach_psi: float = 1.0
+    shrink_limit: int = 5
+    max_step: float | None = None
+
+    def __post_init__(self):
+        if not (math.isfinite(self.neighbourhood) and self.neighbourhood > 0):
+            raise InvalidInputError("planner.local.neighbourhood", self.neighbourhood, "expected a positive length")
+
+
+@dataclass
+class SteeringOutcome:
+    """What the steering did: the local plans rolled, where it got to, and why it stopped."""
+
+    plans: list[LocalPlan] = field(default_factory=list)
+    reached: RollingState | None = None
+    gamma_index: int = 0
+    finished: bool = False
+    reason: str = ""
+    rejected: dict = field(default_factory=lambda: {"collision": 0, "bounds": 0, "numerical": 0})
+
+
+def steer_along(surface: Surface, world, gamma: list[RollingState], start: RollingState, goal: RollingState,
+                tolerance: LocalTolerance, options: SteeringOptions,
+                should_stop: Callable[[], bool] = lambda: False,
+                goal_reached: Callable[[RollingState], bool] | None = None) -> SteeringOutcome:
+    """Follow ``gamma`` (states from near ``start`` to ``goal``) with certified local plans.
+
+    The last sub-goal is ``goal`` itself, planned with ``tolerance``. Stops when the
+    goal is reached (``goal_reached``, by default within ``tolerance`` in (u, x, ψ)),
+    when ``should_stop()`` says so (the time limit), or when no sub-goal can be
+    reached even with the smallest steps and loops (``finished`` False, ``reason`` says
+    why; the caller may replan γ from ``reached``).
+    """
+    outcome = SteeringOutcome(reached=start)
+    reach_x = options.neighbourhood if options.reach_x is None else options.reach_x
+    scale = 1.0
+    neighbourhood = options.neighbourhood
+    shrinks = loop_shrinks = 0
+    i = 0
+    if goal_reached is None:
+        def goal_reached(p):
+            return _within(surface, p, goal, tolerance)
+    while True:
+        p = outcome.reached
+        if goal_reached(p):
+            outcome.finished, outcome.reason = True, "goal reached"
+            return outcome
+        if should_stop():
+            outcome.reason = "time limit"
+            return outcome
+        j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * options.reach_psi)
+        target, target_tolerance = (goal, tolerance) if j == len(gamma) - 1 else (gamma[j], tolerance)
+        planner = LocalLocalPlanner(surface, neighbourhood=neighbourhood, mode=options.mode,
+                                    quanta=options.quanta, max_step=options.max_step)
+        failure = None
+        try:
+            plan = planner.plan(p, target, target_tolerance)
+        except NumericalFailure as exc:
+            failure, kind = str(exc), "numerical"
+        else:
+            failure, kind = _certify(world, plan)
+        if failure is None:
+            outcome.plans.append(plan)
+            outcome.reached = plan.final
+            outcome.gamma_index = i = j
+            scale = min(1.0, 1.5 * scale)
+            shrinks = 0
+            continue
+        outcome.rejected[kind] += 1
+        # Nearer sub-goals first, then smaller loops.
+        if shrinks < options.shrink_limit and j > i + 1:
+            scale *= 0.5
+            shrinks += 1
+        elif loop_shrinks < options.shrink_limit:
+            neighbourhood *= 0.5
+            loop_shrinks += 1
+            shrinks = 0
+            scale = 1.0
+        else:
+            outcome.reason = f"stuck at γ[{i}] of {len(gamma)}: {failure}"
+            return outcome
+
+
+def _certify(world, plan: LocalPlan) -> tuple[str | None, str]:
+    """(reason, kind) if the rolled plan leaves the bounds or may collide, else (None, "")."""
+    x = plan.path.x
+    lo = np.array([world.bounds.x[0], world.bounds.y[0]])
+    hi = np.array([world.bounds.x[1], world.bounds.y[1]])
+    outside = np.flatnonzero(np.any((x < lo) | (x > hi), axis=1))
+    if outside.size:
+        return f"the contact leaves the workspace bounds at {np.round(x[outside[0]], 4).tolist()}", "bounds"
+    R, t = plan.path.poses()
+    cert = world.certify(R, t)
+    if not cert.ok:
+        return f"the motion is not certified collision-free ({cert.reason})", "collision"
+    return None, ""
+
+
+def _within(surface: Surface, p: RollingState, q: RollingState, tolerance: LocalTolerance) -> bool:
+    return (float(np.linalg.norm(surface.point(p.u) - surface.point(q.u))) <= tolerance.u
+            and float(np.linalg.norm(p.x - q.x)) <= tolerance.x
+            and abs(math.remainder(p.psi - q.psi, 2 * math.pi)) <= tolerance.psi)
+
+
+def _farthest_within(surface: Surface, gamma: list[RollingState], i: int, p: RollingState,
+                     reach_x: float, reach_psi: float) -> int:
+    """The largest index j > i (at least i + 1) whose state is within reach of p: the plane
+    translation and the change of ψ of the local plan stay below the limits, and so does
+    the body distance (half the reach: loops add their own excursion on the body)."""
+    j_best = min(i + 1, len(gamma) - 1)
+    here = surface.point(p.u)
+    for j in range(i + 1, len(gamma)):
+        q = gamma[j]
+        if (np.linalg.norm(q.x - p.x) > reach_x or abs(math.remainder(q.psi - p.psi, 2 * math.pi)) > reach_psi
+                or np.linalg.norm(surface.point(q.u) - here) > 0.5 * reach_x):
+            break
+        j_best = j
+    return j_best
