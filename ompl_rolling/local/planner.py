@@ -126,6 +126,8 @@ class LocalLocalPlanner:
     quanta : ``"pair"`` (default) or ``"commutator"``.
     max_maneuvers : bound on the predicted count; planning stops before rolling beyond it.
     max_step : sample spacing of the rolled trajectory (default: dense_sample_spacing).
+    orientation : plane heading (rad) of the first translation quantum: turning it turns
+        where the Step 3 loops swing out (the steering tries several near obstacles).
     """
 
     surface: Surface
@@ -134,6 +136,7 @@ class LocalLocalPlanner:
     quanta: str = "pair"
     max_maneuvers: int = 20_000
     max_step: float | None = None
+    orientation: float = 0.0
 
     def __post_init__(self):
         if not (isinstance(self.neighbourhood, (int, float)) and math.isfinite(self.neighbourhood)
@@ -248,7 +251,7 @@ class LocalLocalPlanner:
             rho = self._rho_for_covering(base, psi, 0.9 * tolerance.x, rho_max)
         else:
             rho = rho_max
-        basis_loops = [self._quantum(base, psi, theta, rho) for theta in (0.0, math.pi / 2)]
+        basis_loops = [self._quantum(base, psi, self.orientation + theta, rho) for theta in (0.0, math.pi / 2)]
         basis = np.array([loop.xi_at(psi)[0] for loop in basis_loops])
         solution = closest_lattice_vector(basis, wanted)
         self._check_count(solution.count * per_quantum, "step 3")
@@ -280,7 +283,7 @@ class LocalLocalPlanner:
     def _rho_for_covering(self, base, psi, radius, rho_max) -> float:
         """Paper mode: the loop size whose lattice covers the plane to ``radius``."""
         def cover(rho):
-            loops = [self._quantum(base, psi, theta, rho) for theta in (0.0, math.pi / 2)]
+            loops = [self._quantum(base, psi, self.orientation + theta, rho) for theta in (0.0, math.pi / 2)]
             return covering_radius(np.array([loop.xi_at(psi)[0] for loop in loops]))
         if cover(rho_max) <= radius:
             return rho_max
@@ -290,14 +293,15 @@ class LocalLocalPlanner:
     def _quantum_with_translation(self, base, psi, wanted, reference: Loop, rho_max, error_goal) -> Loop:
         """Tuned mode: the quantum Q(θ, ρ) translating exactly ``wanted``, by a Broyden
         iteration on (θ, log ρ) from the model v ≈ A ρ^k e^{iθ} (k = 3 or 5) fitted to the
-        ``reference`` quantum Q(0, ρ_max)."""
+        ``reference`` quantum Q(orientation, ρ_max)."""
         k = 3.0 if self.quanta == "pair" else 5.0
         v_ref = complex(*reference.xi_at(psi)[0])
         target = complex(*wanted)
         if abs(target) > 0.95 * abs(v_ref):
             raise LocalPlanningFailed(f"step 3: translation {abs(target):.3g} m exceeds one quantum "
                                       f"({abs(v_ref):.3g} m at ρ = {rho_max:.3g} m)")
-        params = np.array([math.atan2(target.imag, target.real) - math.atan2(v_ref.imag, v_ref.real),
+        # The reference is Q(orientation, ρ_max): turn θ from there towards the target.
+        params = np.array([self.orientation + math.atan2(target.imag, target.real) - math.atan2(v_ref.imag, v_ref.real),
                            math.log(rho_max) + math.log(abs(target) / abs(v_ref)) / k])
         loop = self._quantum(base, psi, params[0], math.exp(params[1]))
         v = complex(*loop.xi_at(psi)[0])
@@ -320,6 +324,8 @@ class LocalLocalPlanner:
 
     # -- loops -----------------------------------------------------------------------------
     def _quad_loop(self, base, psi, theta, rho) -> Loop:
+        if not rho > 1e-9 * self.surface.size:  # a root find asked for a vanishing loop
+            raise LocalPlanningFailed(f"a loop of size {rho:.3g} m is too small to build")
         try:
             return Loop.from_quadrilateral(self.surface, geodesic_quadrilateral(self.surface, base, psi, theta, rho))
         except QuadrilateralError as exc:

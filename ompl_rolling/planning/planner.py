@@ -98,7 +98,8 @@ class RollingPlanner(ob.Planner):
     si : the SpaceInformation of a :class:`~.space.RollingSpace` with a
         :class:`~.space.RollingValidityChecker`.
     rolling_space : that space's wrapper (reads and writes states).
-    problem : the rolling problem (start and goal must match the problem definition's).
+    problem : the rolling problem; its start and goal are what is planned (set the same ones
+        in the problem definition, as :class:`~.setup.RollingSetup` does).
     options : :class:`RollingPlannerOptions`.
     """
 
@@ -124,9 +125,9 @@ class RollingPlanner(ob.Planner):
         problem, opts = self.problem, self.options
         surface, world = problem.surface, problem.world
         pdef = self.getProblemDefinition()
+        # The start comes from the problem, not pdef.getStartState(): the bindings hand out
+        # that state with ownership, and it is freed twice when its wrapper dies (a crash).
         start = problem.start
-        if pdef.getStartStateCount() > 0:
-            start = RollingSpace.read(pdef.getStartState(0))
         tolerance = LocalTolerance(u=0.1 * problem.position_tolerance, x=0.5 * problem.position_tolerance,
                                    psi=0.5 * problem.orientation_tolerance)
         world.reset_counter()

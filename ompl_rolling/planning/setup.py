@@ -16,7 +16,10 @@ import math
 
 from ompl import geometric as og
 
+import numpy as np
+
 from ..errors import InvalidInputError
+from ..kinematics.pose import state_to_pose
 from ..kinematics.rolling import RollingState
 from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem
 from .result import RollingPlan
@@ -48,6 +51,7 @@ class RollingSetup:
         margin = 0.1 * surface.size if clearance is None else float(clearance)
         self.validity = RollingValidityChecker(self.si, self.rolling_space, world, margin)
         self.simple_setup.setStateValidityChecker(self.validity)
+        self._compile_kernels()
         self.problem: RollingProblem | None = None
         self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=_default_neighbourhood(surface)))
         self.planner: RollingPlanner | None = None
@@ -92,6 +96,24 @@ class RollingSetup:
         self.simple_setup.setPlanner(self.planner)
         self.simple_setup.solve(time)
         return self.planner.result
+
+
+    def _compile_kernels(self) -> None:
+        """Run every compiled kernel once, so that numba's compilation (seconds, once per
+        process) is not charged to a solve's time limit."""
+        from ..geometry.geodesics import exp_map, log_map
+        from ..local.planner import LocalLocalPlanner
+        u = self.surface.support_chart([0.0, 0.0, -1.0]) if self.surface.domain.contains_point(
+            self.surface.support_chart([0.0, 0.0, -1.0])) else np.mean(
+            [self.surface.domain.lower, self.surface.domain.upper], axis=0)
+        here = RollingState.of(u, [0.5 * sum(self.world.bounds.x), 0.5 * sum(self.world.bounds.y)], 0.0)
+        self.validity.distance_of(here)
+        log_map(self.surface, u, exp_map(self.surface, u, 0.3, 0.01 * self.surface.size).end)
+        LocalLocalPlanner(self.surface, neighbourhood=0.5 * self.surface.size).plan(
+            here, RollingState.of(u, here.x + 0.01 * self.surface.size, 0.01))
+        R, t = state_to_pose(self.surface, here.u, here.x, here.psi)
+        self.world.certify(np.stack([R, R]), np.stack([t, t]))
+        self.world.reset_counter()
 
 
 def _default_neighbourhood(surface) -> float:

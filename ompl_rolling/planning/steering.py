@@ -36,8 +36,12 @@ class SteeringOptions:
     reach_x : largest plane translation (m) asked of one local plan (default: the
         neighbourhood).
     reach_psi : largest change of ψ (rad) asked of one local plan.
-    shrink_limit : how many times a failing step is halved before the loops are made
-        smaller, and how many times the loops are made smaller before giving up.
+    step_shrinks : how many times a failing step is halved before the loops are made smaller.
+    loop_shrinks : how many times the loops are made smaller (by ``loop_shrink_factor``)
+        before giving up on this γ. Smaller loops stay closer to the path but translate
+        far less per metre rolled (∝ ρ²), so they come second.
+    keep_clear : clearance (m) every accepted local plan must keep from the obstacles, on
+        top of being certified collision-free (0: none).
     max_step : sample spacing of the rolled motions (m); default dense.
     """
 
@@ -46,7 +50,10 @@ class SteeringOptions:
     quanta: str = "pair"
     reach_x: float | None = None
     reach_psi: float = 1.0
-    shrink_limit: int = 5
+    step_shrinks: int = 6
+    loop_shrinks: int = 2
+    loop_shrink_factor: float = 0.7
+    keep_clear: float = 0.0
     max_step: float | None = None
 
     def __post_init__(self):
@@ -82,7 +89,7 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
     reach_x = options.neighbourhood if options.reach_x is None else options.reach_x
     scale = 1.0
     neighbourhood = options.neighbourhood
-    shrinks = loop_shrinks = 0
+    shrinks = loop_shrinks = turns = 0
     i = 0
     if goal_reached is None:
         def goal_reached(p):
@@ -96,30 +103,36 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
             outcome.reason = "time limit"
             return outcome
         j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * options.reach_psi)
-        target, target_tolerance = (goal, tolerance) if j == len(gamma) - 1 else (gamma[j], tolerance)
+        target = goal if j == len(gamma) - 1 else gamma[j]
         planner = LocalLocalPlanner(surface, neighbourhood=neighbourhood, mode=options.mode,
-                                    quanta=options.quanta, max_step=options.max_step)
+                                    quanta=options.quanta, max_step=options.max_step,
+                                    orientation=turns * math.pi / 2)
         failure = None
         try:
-            plan = planner.plan(p, target, target_tolerance)
+            plan = planner.plan(p, target, tolerance)
         except NumericalFailure as exc:
             failure, kind = str(exc), "numerical"
         else:
-            failure, kind = _certify(world, plan)
+            failure, kind = _certify(world, plan, options.keep_clear)
         if failure is None:
             outcome.plans.append(plan)
             outcome.reached = plan.final
             outcome.gamma_index = i = j
             scale = min(1.0, 1.5 * scale)
-            shrinks = 0
+            shrinks = turns = 0
             continue
         outcome.rejected[kind] += 1
-        # Nearer sub-goals first, then smaller loops.
-        if shrinks < options.shrink_limit and j > i + 1:
+        # The loops turned another way first (they may swing out away from the obstacle),
+        # then nearer sub-goals, then smaller loops.
+        if kind == "collision" and turns < 3:
+            turns += 1
+        elif shrinks < options.step_shrinks and j > i + 1:
+            turns = 0
             scale *= 0.5
             shrinks += 1
-        elif loop_shrinks < options.shrink_limit:
-            neighbourhood *= 0.5
+        elif loop_shrinks < options.loop_shrinks:
+            turns = 0
+            neighbourhood *= options.loop_shrink_factor
             loop_shrinks += 1
             shrinks = 0
             scale = 1.0
@@ -128,8 +141,9 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
             return outcome
 
 
-def _certify(world, plan: LocalPlan) -> tuple[str | None, str]:
-    """(reason, kind) if the rolled plan leaves the bounds or may collide, else (None, "")."""
+def _certify(world, plan: LocalPlan, keep_clear: float) -> tuple[str | None, str]:
+    """(reason, kind) if the rolled plan leaves the bounds, may collide or comes closer than
+    ``keep_clear`` to an obstacle, else (None, "")."""
     x = plan.path.x
     lo = np.array([world.bounds.x[0], world.bounds.y[0]])
     hi = np.array([world.bounds.x[1], world.bounds.y[1]])
@@ -140,6 +154,8 @@ def _certify(world, plan: LocalPlan) -> tuple[str | None, str]:
     cert = world.certify(R, t)
     if not cert.ok:
         return f"the motion is not certified collision-free ({cert.reason})", "collision"
+    if cert.clearance < keep_clear:
+        return f"the motion comes within {cert.clearance:.3g} m of an obstacle", "collision"
     return None, ""
 
 

@@ -1,0 +1,86 @@
+"""Planning among obstacles: the paper's corridor and other tasks, under SimpleSetup and Benchmark."""
+
+import math
+
+import numpy as np
+import pytest
+from ompl import tools as ot
+
+from ompl_rolling.geometry.surface import Ellipsoid
+from ompl_rolling.kinematics.pose import contact_state, quaternion_to_matrix
+from ompl_rolling.kinematics.rolling import RollingState
+from ompl_rolling.planning import RollingSetup
+from ompl_rolling.verification import body_of, verify_trajectory
+from ompl_rolling.world import Box, HalfSpace, PlaneBounds, World
+
+QUARTER_TURN = [0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)]  # about z, (x, y, z, w)
+
+
+def resting(surface, quaternion, contact):
+    return RollingState.of(*contact_state(surface, quaternion_to_matrix(quaternion), contact))
+
+
+def check(plan, world, tolerance=1e-3):
+    assert plan.status == "exact", (plan.final_error, plan.reason)
+    assert plan.final_error["position"] <= tolerance and plan.final_error["orientation"] <= tolerance
+    R, t = plan.poses()
+    report = verify_trajectory(body_of(plan.surface), R, t, plan.x, obstacles=world)
+    assert report.ok, report.summary()
+    assert np.all(world.distances(R, t) > 0), "a sample in collision"
+
+
+@pytest.fixture(scope="module")
+def corridor():
+    spheroid = Ellipsoid((0.15, 0.15, 0.10))
+    world = World(spheroid, [HalfSpace((0, 0, 1), 0.25), HalfSpace((0, 1, 0), 0.275), HalfSpace((0, -1, 0), 0.275)],
+                  PlaneBounds((-0.3, 1.5), (-0.275, 0.275)))
+    return spheroid, world
+
+
+def test_the_papers_corridor(corridor):
+    """Ellipsoid 30 × 30 × 20 cm, corridor 55 cm wide and 25 cm high, 1 m down it turned by 90°."""
+    spheroid, world = corridor
+    setup = RollingSetup(spheroid, world)
+    setup.set_start_and_goal(resting(spheroid, [0, 0, 0, 1], [0.0, 0.0]), resting(spheroid, QUARTER_TURN, [1.0, 0.0]))
+    setup.set_planner("RRTstar", neighbourhood=0.16, global_time=2.0)
+    plan = setup.solve(time=120.0, seed=1)
+    check(plan, world)
+    # Under the ceiling the contact normal stays within ~42° of the short axis (ROLLING_MATH §6).
+    normals = spheroid.forms(plan.u).frame[..., 2]
+    assert np.min(np.abs(normals[:, 2])) > 0.742
+    assert plan.stats["rolled_length"] > 5.0  # the object can only advance by loops
+
+
+def test_triaxial_ellipsoid_changes_its_resting_face():
+    """From resting on its shortest axis to resting on its middle one, past a box."""
+    body = Ellipsoid((0.12, 0.09, 0.06))
+    world = World(body, [Box((0.3, 0.3, 0.2), (0.15, 0.15, 0.4), 0.0)], PlaneBounds((-0.4, 0.8), (-0.4, 0.6)))
+    on_side = [math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)]  # body y axis down
+    setup = RollingSetup(body, world)
+    setup.set_start_and_goal(resting(body, [0, 0, 0, 1], [0.0, 0.0]), resting(body, on_side, [0.5, 0.1]))
+    setup.set_planner("RRTstar", global_time=1.0)
+    plan = setup.solve(time=60.0, seed=3)
+    check(plan, world)
+    np.testing.assert_allclose(body.forms(plan.u[-1]).frame[..., 2], [0.0, -1.0, 0.0], atol=1e-6)
+
+
+def test_rolling_planner_under_simple_setup_and_benchmark(tmp_path, corridor):
+    spheroid, world = corridor
+    setup = RollingSetup(spheroid, world)
+    setup.set_start_and_goal(resting(spheroid, [0, 0, 0, 1], [0.0, 0.0]), resting(spheroid, QUARTER_TURN, [0.2, 0.0]))
+    setup.set_planner("RRTConnect", neighbourhood=0.16, global_time=0.5)
+    ss = setup.simple_setup
+    planner = setup.make_planner()
+    ss.setPlanner(planner)
+    assert ss.solve(60.0) and ss.haveExactSolutionPath()
+    states = ss.getSolutionPath().getStates()
+    assert len(states) == len(planner.result.s) > 1000
+    assert planner.result.status == "exact"
+    benchmark = ot.Benchmark(ss, "corridor-short")
+    benchmark.addPlanner(setup.make_planner())
+    request = ot.Request(60.0, 4096.0, 2)
+    benchmark.benchmark(request)
+    log = tmp_path / "benchmark.log"
+    benchmark.saveResultsToFile(str(log))
+    text = log.read_text()
+    assert "RollingLocalLocal" in text and "2 runs" in text.lower() or "runs" in text
