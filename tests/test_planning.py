@@ -64,7 +64,8 @@ def test_triaxial_ellipsoid_changes_its_resting_face():
     np.testing.assert_allclose(body.forms(plan.u[-1]).frame[..., 2], [0.0, -1.0, 0.0], atol=1e-6)
 
 
-def test_rolling_planner_under_simple_setup_and_benchmark(tmp_path, corridor):
+def test_rolling_planner_under_simple_setup_and_benchmark(tmp_path, monkeypatch, corridor):
+    monkeypatch.chdir(tmp_path)  # the Benchmark writes a console log into the working folder
     spheroid, world = corridor
     setup = RollingSetup(spheroid, world)
     setup.set_start_and_goal(resting(spheroid, [0, 0, 0, 1], [0.0, 0.0]), resting(spheroid, QUARTER_TURN, [0.2, 0.0]))
@@ -83,4 +84,5 @@ def test_rolling_planner_under_simple_setup_and_benchmark(tmp_path, corridor):
     log = tmp_path / "benchmark.log"
     benchmark.saveResultsToFile(str(log))
     text = log.read_text()
-    assert "RollingLocalLocal" in text and "2 runs" in text.lower() or "runs" in text
+    assert "RollingLocalLocal" in text
+    assert "2 runs" in text, text[:2000]
