@@ -151,11 +151,9 @@ def _certify(world, plan: LocalPlan, keep_clear: float) -> tuple[str | None, str
     if outside.size:
         return f"the contact leaves the workspace bounds at {np.round(x[outside[0]], 4).tolist()}", "bounds"
     R, t = plan.path.poses()
-    cert = world.certify(R, t)
+    cert = world.certify(R, t, clearance=keep_clear)
     if not cert.ok:
         return f"the motion is not certified collision-free ({cert.reason})", "collision"
-    if cert.clearance < keep_clear:
-        return f"the motion comes within {cert.clearance:.3g} m of an obstacle", "collision"
     return None, ""
 
 

@@ -1,0 +1,438 @@
+"""Planning tasks from YAML files.
+
+Format (unknown keys are an error at every level)::
+
+    object: {shape: ellipsoid, semi_axes: [0.15, 0.15, 0.10]}    # or {shape: sphere, radius: 0.1}
+    workspace:
+      bounds: {x: [-0.3, 1.5], y: [-0.275, 0.275]}                # region for the plane contact point
+      obstacles:
+        - {type: halfspace, normal: [0, 0, 1], offset: 0.25}      # ceiling at 25 cm
+        - {type: box, center: [0.6, 0.2, 0.1], size: [0.2, 0.2, 0.2], yaw: 0.0}
+        - {type: mesh, file: rock.stl, position: [0.3, 0.0, 0.0], yaw: 0.5}
+    start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}      # quaternion x,y,z,w (body to world)
+    goal:  {orientation: [0, 0, 0.7071068, 0.7071068], contact: [1.0, 0.0]}
+    tolerance: {position: 1.0e-3, orientation: 1.0e-3}            # metres, radians
+    planner: {global: RRTstar, time: 10.0, seed: 1}
+
+Units: metres and radians. Numbers must be finite and at most 1e6 in magnitude;
+the object's sizes at least 1e-6 m.
+
+``object``
+    ``{shape: sphere, radius}`` or ``{shape: ellipsoid, semi_axes: [a, b, c]}`` (along body x, y, z).
+``workspace.bounds`` (required)
+    ``{x: [lo, hi], y: [lo, hi]}``, lo < hi: where the contact point may be.
+``workspace.obstacles`` (default ``[]``)
+    Each has a ``type`` and an optional ``name`` (default ``"obstacles[i] (type)"``):
+
+    - ``box``: ``center``, ``size`` (full side lengths), ``yaw`` (default 0);
+    - ``halfspace``: ``normal``, ``offset``: forbidden where ``normal · p > offset``;
+    - ``cylinder``: ``center``, ``radius``, ``height``, and ``axis`` (default vertical) or
+      ``tilt`` (from the vertical) with ``yaw`` (its azimuth);
+    - ``mesh``: ``file`` (relative paths resolve against the task file's folder),
+      ``position`` (default origin), ``yaw`` (default 0), ``scale`` (default 1).
+
+    The floor ``z = 0`` is not an obstacle.
+``start``, ``goal`` (required)
+    Physical: ``{orientation: [x, y, z, w], contact: [x, y]}``: the body with that
+    orientation resting on ``z = 0``, its lowest point at ``contact``. Or a chart
+    state ``{u: [u1, u2], x: [x1, x2], psi: ψ}``.
+``tolerance`` (default ``{position: 1.0e-3, orientation: 1.0e-3}``)
+    Position error: distance of the final from the goal contact point; orientation
+    error: angle of ``R_finalᵀ R_goal``. Both > 0.
+``planner`` (optional)
+    ``global`` (default ``RRTstar``): an OMPL geometric planner's name; ``time``
+    (default 10.0 s, > 0); ``seed`` (default 0, an integer ≥ 0);
+    ``local: {mode, quanta, neighbourhood}`` (defaults ``tuned``, ``pair``, half the
+    smallest semi-axis); ``max_step`` (default none: the planner's choice), metres.
+
+Bad input raises :class:`TaskError` (a ``ValueError``) with a one-line message naming
+the field by its path (``goal.orientation``, ``workspace.obstacles[1].size``) and the
+value received. Tasks that cannot be solved are refused at load time, with the
+reason: start or goal in collision (naming the obstacle), an object taller than a
+horizontal ceiling in every orientation, a start or goal contact outside the bounds
+or outside the chart's domain.
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+import re
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import yaml
+
+from .errors import ChartDomainError, InvalidInputError, NumericalFailure
+from .geometry.surface import Ellipsoid, Sphere, Surface
+from .kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
+from .kinematics.rolling import RollingState
+from .local.planner import MODES, QUANTA
+from .world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
+from .world.obstacles import real, vector
+
+__all__ = ["LocalOptions", "PlannerOptions", "Task", "TaskError", "Tolerance", "load_task", "parse_task"]
+
+DEFAULT_TOLERANCE = 1e-3  # metres and radians
+DEFAULT_GLOBAL_PLANNER = "RRTstar"
+DEFAULT_TIME = 10.0  # seconds
+DEFAULT_NEIGHBOURHOOD_FRACTION = 0.5  # of the smallest semi-axis
+MIN_OBJECT_SIZE = 1e-6  # metres
+
+
+class TaskError(InvalidInputError):
+    """A task file or mapping is unusable; the message is one line:
+    ``SOURCE: FIELD.PATH: reason (got VALUE)``."""
+
+    def __init__(self, field: str, value, reason: str, source: str | None = None):
+        super().__init__(field, value, reason)
+        self.source = source
+        shown = repr(_plain(value))
+        if len(shown) > 160:
+            shown = shown[:150] + " ... " + shown[-5:]
+        message = f"{field}: {reason} (got {shown})"
+        if source is not None:
+            message = f"{source}: {message}"
+        self.args = (" ".join(message.splitlines()),)
+
+
+class Tolerance(NamedTuple):
+    """Goal tolerances: ``position`` (m, between contact points), ``orientation`` (rad)."""
+
+    position: float = DEFAULT_TOLERANCE
+    orientation: float = DEFAULT_TOLERANCE
+
+
+@dataclass(frozen=True)
+class LocalOptions:
+    """Options of the local-local planner (see :class:`ompl_rolling.local.planner.LocalLocalPlanner`)."""
+
+    mode: str
+    quanta: str
+    neighbourhood: float  # metres
+
+
+@dataclass(frozen=True)
+class PlannerOptions:
+    """The ``planner`` section, defaults filled in."""
+
+    global_planner: str
+    time: float  # seconds
+    seed: int
+    local: LocalOptions
+    max_step: float | None  # metres; None: the planner's choice
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """A loaded, checked task.
+
+    Attributes
+    ----------
+    surface : the rolling object.
+    world : obstacles and bounds.
+    start, goal : RollingState.
+    start_pose, goal_pose : (R (3, 3) body to world, contact (2,) on the plane, m).
+    tolerance : Tolerance.
+    planner : PlannerOptions.
+    source : the file's path, or ``"<mapping>"``.
+    """
+
+    surface: Surface
+    world: World
+    start: RollingState
+    goal: RollingState
+    start_pose: tuple[np.ndarray, np.ndarray]
+    goal_pose: tuple[np.ndarray, np.ndarray]
+    tolerance: Tolerance
+    planner: PlannerOptions
+    source: str
+
+
+# --------------------------------------------------------------------------- YAML
+
+class _Loader(yaml.SafeLoader):
+    """Safe loader that rejects duplicate keys and reads ``1e-3`` as a number.
+
+    (YAML 1.1 floats need a dot, so PyYAML reads ``1e-3`` as a string: not what
+    anyone writing a tolerance means.)"""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
+
+
+def _construct_mapping(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            duplicate = key in seen
+            seen.add(key)
+        except TypeError:  # unhashable: construct_mapping reports it
+            break
+        if duplicate:
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_task(path) -> Task:
+    """Read and check a task file (YAML); see the module docstring for the format.
+
+    Raises
+    ------
+    TaskError
+        For a missing or unreadable file, malformed YAML (with line and column), and
+        every error :func:`parse_task` reports.
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, encoding="utf-8") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise TaskError("task", source, "no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TaskError("task", source, f"cannot read the file ({type(exc).__name__}: {exc})") from None
+    try:
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or exc.context or "malformed YAML"
+        if mark is None:
+            raise TaskError("yaml", None, f"malformed YAML: {problem}", source) from None
+        lines = text.splitlines()
+        line = lines[mark.line].strip() if mark.line < len(lines) else ""
+        raise TaskError("yaml", line, f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: "
+                                      f"{problem}", source) from None
+    except yaml.YAMLError as exc:
+        raise TaskError("yaml", None, f"malformed YAML: {exc}", source) from None
+    if data is None:
+        raise TaskError("task", source, "empty file: expected a mapping with object, workspace, start and goal",
+                        source)
+    return parse_task(data, base_dir=os.path.dirname(os.path.abspath(source)), source=source)
+
+
+# --------------------------------------------------------------------------- parsing
+
+def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
+    """Check a task given as a mapping (the parsed YAML) and build it.
+
+    Parameters
+    ----------
+    mapping : dict
+        The task, as in the module docstring.
+    base_dir : path, optional
+        Folder that relative mesh paths resolve against (default: the working directory).
+    source : str
+        Named in error messages.
+
+    Raises
+    ------
+    TaskError
+        Bad input or an impossible task; the message names the field path and value.
+    """
+    p = _Parser(source, base_dir)
+    top = p.mapping("", mapping, required=("object", "workspace", "start", "goal"),
+                    optional=("tolerance", "planner"))
+    surface = p.surface(top["object"])
+    workspace = p.mapping("workspace", top["workspace"], required=("bounds",), optional=("obstacles",))
+    bounds = p.bounds(workspace["bounds"])
+    raw_obstacles = workspace.get("obstacles", [])
+    if not isinstance(raw_obstacles, list):
+        raise p.error("workspace.obstacles", raw_obstacles, "expected a list of obstacles")
+    obstacles = [p.obstacle(f"workspace.obstacles[{i}]", raw) for i, raw in enumerate(raw_obstacles)]
+    world = World(surface, obstacles, bounds)
+
+    start, start_pose, start_field = p.state("start", top["start"], surface)
+    goal, goal_pose, goal_field = p.state("goal", top["goal"], surface)
+    tolerance = p.tolerance(top.get("tolerance", {}))
+    planner = p.planner(top.get("planner", {}), surface)
+
+    # Impossible tasks, refused before any planning.
+    if not world.fits_under_ceilings():
+        i, height = world.lowest_ceiling()
+        raise p.error(f"workspace.obstacles[{i}]", raw_obstacles[i],
+                      f"the object is at least {world.min_body_height:.4g} m tall in every orientation and cannot "
+                      f"pass under this ceiling at {height:.4g} m")
+    for name, state, pose, contact_field, raw in (("start", start, start_pose, start_field, top["start"]),
+                                                  ("goal", goal, goal_pose, goal_field, top["goal"])):
+        if not world.contains_contact(pose[1]):
+            raise p.error(contact_field, pose[1], f"contact outside the workspace bounds "
+                                                  f"x in {list(bounds.x)}, y in {list(bounds.y)}")
+        R, t = state_to_pose(surface, state.u, state.x, state.psi)
+        hits = world.colliding_obstacles(R, t)
+        if hits:
+            raise p.error(name, raw, f"{name} pose in collision with {', '.join(hits)}")
+    return Task(surface, world, start, goal, start_pose, goal_pose, tolerance, planner, source)
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, tuple):
+        return list(value)
+    return value
+
+
+def _join(prefix: str, field: str) -> str:
+    return f"{prefix}.{field}" if prefix else field
+
+
+class _Parser:
+    """Section parsers; every error goes through :meth:`error`, naming the full field path."""
+
+    def __init__(self, source: str, base_dir):
+        self.source = source
+        self.base_dir = os.fspath(base_dir) if base_dir is not None else os.getcwd()
+
+    def error(self, field: str, value, reason: str) -> TaskError:
+        return TaskError(field, value, reason, self.source)
+
+    @contextmanager
+    def under(self, prefix: str):
+        """Re-raise the package's validation errors with the field path prefixed."""
+        try:
+            yield
+        except TaskError:
+            raise
+        except InvalidInputError as err:
+            raise self.error(_join(prefix, err.field), err.value, err.reason) from None
+
+    def mapping(self, path: str, value, required=(), optional=()) -> dict:
+        where = path or "task"
+        if not isinstance(value, dict):
+            raise self.error(where, value, "expected a mapping" + (f" with keys {', '.join(required)}"
+                                                                   if required else ""))
+        for key in value:
+            if key not in required and key not in optional:
+                allowed = ", ".join(list(required) + list(optional))
+                raise self.error(_join(path, str(key)), value[key], f"unknown key (expected: {allowed})")
+        for key in required:
+            if key not in value:
+                raise self.error(_join(path, key), sorted(map(str, value)),
+                                 "missing required field; the keys given are")
+        return value
+
+    # -- sections ---------------------------------------------------------------------
+    def surface(self, raw) -> Surface:
+        if isinstance(raw, dict) and raw.get("shape") == "sphere":
+            m = self.mapping("object", raw, required=("shape", "radius"))
+            radius = self.num("object.radius", m["radius"], positive=True)
+            self.not_tiny("object.radius", radius, [radius])
+            with self.under("object"):
+                return Sphere(radius)
+        if isinstance(raw, dict) and raw.get("shape") == "ellipsoid":
+            m = self.mapping("object", raw, required=("shape", "semi_axes"))
+            with self.under("object"):
+                axes = vector("semi_axes", m["semi_axes"], 3, positive=True)
+            self.not_tiny("object.semi_axes", min(axes), list(axes))
+            with self.under("object"):
+                return Ellipsoid(axes)
+        m = self.mapping("object", raw, required=("shape",), optional=("radius", "semi_axes"))
+        raise self.error("object.shape", m["shape"], "expected sphere or ellipsoid")
+
+    def bounds(self, raw) -> PlaneBounds:
+        m = self.mapping("workspace.bounds", raw, required=("x", "y"))
+        with self.under("workspace.bounds"):
+            return PlaneBounds(m["x"], m["y"])
+
+    _OBSTACLES = {
+        "box": (Box, ("center", "size"), ("yaw", "name")),
+        "halfspace": (HalfSpace, ("normal", "offset"), ("name",)),
+        "cylinder": (Cylinder, ("center", "radius", "height"), ("axis", "tilt", "yaw", "name")),
+        "mesh": (Mesh, ("file",), ("position", "yaw", "scale", "name")),
+    }
+
+    def obstacle(self, path: str, raw):
+        kind = raw.get("type") if isinstance(raw, dict) else None
+        if not isinstance(kind, str) or kind not in self._OBSTACLES:
+            m = self.mapping(path, raw, required=("type",), optional=tuple(
+                {k for _, req, opt in self._OBSTACLES.values() for k in req + opt}))
+            raise self.error(f"{path}.type", m["type"], f"expected one of {', '.join(self._OBSTACLES)}")
+        cls, required, optional = self._OBSTACLES[kind]
+        m = self.mapping(path, raw, required=("type",) + required, optional=optional)
+        kwargs = {k: v for k, v in m.items() if k != "type"}
+        if kind == "mesh" and isinstance(kwargs["file"], str):
+            kwargs["file"] = os.path.join(self.base_dir, os.path.expanduser(kwargs["file"]))
+        with self.under(path):
+            return cls(**kwargs)
+
+    def state(self, name: str, raw, surface: Surface):
+        """(RollingState, (R, contact), the contact's field path)."""
+        chart_keys, pose_keys = ("u", "x", "psi"), ("orientation", "contact")
+        if isinstance(raw, dict) and any(k in raw for k in chart_keys) and any(k in raw for k in pose_keys):
+            raise self.error(name, raw, "mixes a physical pose (orientation, contact) and a chart state "
+                                        "(u, x, psi): give one of them")
+        if isinstance(raw, dict) and any(k in raw for k in chart_keys):
+            m = self.mapping(name, raw, required=chart_keys)
+            u = np.array(self.vec(f"{name}.u", m["u"], 2))
+            x = np.array(self.vec(f"{name}.x", m["x"], 2))
+            psi = self.num(f"{name}.psi", m["psi"])
+            try:
+                surface.check_in_domain(u, field=f"{name}.u")
+                R = state_to_pose(surface, u, x, psi)[0]
+            except InvalidInputError as err:
+                raise self.error(err.field, err.value, f"contact {err.reason}") from None
+            return RollingState.of(surface.domain.wrap(u), x, psi), (R, x), f"{name}.x"
+        m = self.mapping(name, raw, required=pose_keys)
+        q = np.array(self.vec(f"{name}.orientation", m["orientation"], 4))
+        contact = np.array(self.vec(f"{name}.contact", m["contact"], 2))
+        scale = float(np.max(np.abs(q)))
+        with self.under(""):  # quaternion_to_matrix names the field itself
+            R = quaternion_to_matrix(q / scale if scale > 0 else q, field=f"{name}.orientation")
+        try:
+            u, x, psi = contact_state(surface, R, contact)
+        except (ChartDomainError, NumericalFailure) as err:
+            reason = err.reason if isinstance(err, InvalidInputError) else str(err)
+            raise self.error(name, raw, f"resting contact outside the chart domain: {reason}") from None
+        return RollingState.of(u, x, float(psi)), (R, contact), f"{name}.contact"
+
+    def tolerance(self, raw) -> Tolerance:
+        m = self.mapping("tolerance", raw, optional=("position", "orientation"))
+        return Tolerance(*(self.num(f"tolerance.{k}", m.get(k, DEFAULT_TOLERANCE), positive=True)
+                           for k in ("position", "orientation")))
+
+    def planner(self, raw, surface: Surface) -> PlannerOptions:
+        m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step"))
+        name = m.get("global", DEFAULT_GLOBAL_PLANNER)
+        if not isinstance(name, str) or not name.strip():
+            raise self.error("planner.global", name, "expected the name of an OMPL geometric planner")
+        time = self.num("planner.time", m.get("time", DEFAULT_TIME), positive=True)
+        seed = m.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+            raise self.error("planner.seed", seed, "expected a non-negative integer")
+        local = self.mapping("planner.local", m.get("local", {}), optional=("mode", "quanta", "neighbourhood"))
+        mode = local.get("mode", MODES[0])
+        if mode not in MODES:
+            raise self.error("planner.local.mode", mode, f"expected one of {', '.join(MODES)}")
+        quanta = local.get("quanta", QUANTA[0])
+        if quanta not in QUANTA:
+            raise self.error("planner.local.quanta", quanta, f"expected one of {', '.join(QUANTA)}")
+        smallest = min(surface.semi_axes) if isinstance(surface, Ellipsoid) else surface.size
+        neighbourhood = self.num("planner.local.neighbourhood",
+                                 local.get("neighbourhood", DEFAULT_NEIGHBOURHOOD_FRACTION * smallest), positive=True)
+        max_step = m.get("max_step")
+        if max_step is not None:
+            max_step = self.num("planner.max_step", max_step, positive=True)
+        return PlannerOptions(name.strip(), time, int(seed), LocalOptions(mode, quanta, neighbourhood), max_step)
+
+    # -- values -----------------------------------------------------------------------
+    def not_tiny(self, field: str, size: float, value) -> None:
+        # Curvatures go as 1/size²: below a micrometre they overflow (and no real object is that small).
+        if size < MIN_OBJECT_SIZE:
+            raise self.error(field, value, f"expected sizes of at least {MIN_OBJECT_SIZE:g} m")
+
+    def num(self, field: str, value, positive: bool = False) -> float:
+        with self.under(""):
+            return real(field, value, positive=positive)
+
+    def vec(self, field: str, value, n: int) -> tuple[float, ...]:
+        with self.under(""):
+            return vector(field, value, n)
