@@ -13,12 +13,15 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
+# The paper's corridor: plan, verify, write out/corridor/trajectory.json and corridor.png.
 demo: $(STAMP)
-	$(PY) examples/roll_polyline.py --out out/demo
+	$(PY) examples/corridor.py --out out/corridor
+	$(VENV)/bin/ompl-rolling verify out/corridor/trajectory.json --task configs/corridor.yaml
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_geometry.py --out benchmarks/results/geometry.json
 	$(PY) benchmarks/bench_local.py --out benchmarks/results/local.json
+	$(PY) benchmarks/bench_planning.py --out benchmarks/results/planning.json
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -50,6 +50,9 @@ def write_json_atomic(document: dict, destination) -> Path:
     destination.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=destination.name + ".", suffix=".tmp", dir=destination.parent)
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes it private; a result file is not
         with os.fdopen(fd, "w") as handle:
             json.dump(document, handle, indent=1)
             handle.flush()

@@ -58,3 +58,52 @@ def test_trajectory_document_keeps_arc_curvatures(triaxial):
     state = RollingState.of(triaxial.support_chart([0, 0, -1.0]), [0.0, 0.0], 0.0)
     doc = trajectory_document(roll_path(triaxial, state, segments), segments)
     assert doc["segments"] == [{"heading": 0.3, "length": 0.02, "curvature": 12.0}, {"heading": 1.0, "length": 0.01}]
+
+
+SHORT_CORRIDOR = """
+object: {shape: ellipsoid, semi_axes: [0.15, 0.15, 0.10]}
+workspace:
+  bounds: {x: [-0.3, 1.5], y: [-0.275, 0.275]}
+  obstacles:
+    - {type: halfspace, normal: [0, 0, 1], offset: 0.25}
+    - {type: halfspace, normal: [0, 1, 0], offset: 0.275}
+    - {type: halfspace, normal: [0, -1, 0], offset: 0.275}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0.7071068, 0.7071068], contact: [0.15, 0.0]}
+planner: {global: RRTConnect, time: 60.0, seed: 3, local: {neighbourhood: 0.16}}
+"""
+
+
+def test_cli_plans_writes_and_verifies_a_trajectory(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    task = tmp_path / "short.yaml"
+    task.write_text(SHORT_CORRIDOR)
+    out = tmp_path / "traj.json"
+    assert cli_main(["plan", str(task), "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["status"] == "exact" and summary["final_error"]["position"] < 1e-3
+    doc = json.loads(out.read_text())
+    assert doc["format"] == "ompl_rolling/trajectory-1" and doc["status"] == "exact"
+    assert set(doc["stats"]) >= {"planning_time", "rolled_length", "maneuvers", "predicted_maneuvers"}
+    samples = doc["samples"]
+    contacts = np.array([s["contact"] for s in samples])
+    assert np.max(np.linalg.norm(np.diff(contacts, axis=0), axis=1)) <= 1e-3
+    # Every segment end is a sample.
+    ends = np.cumsum([seg["length"] for seg in doc["segments"]])
+    s = np.array([sample["s"] for sample in samples])
+    assert np.all(np.min(np.abs(s[None, :] - ends[:, None]), axis=1) < 1e-9)
+    assert cli_main(["verify", str(out), "--task", str(task), "--quiet"]) == 0
+    # A tampered trajectory (the body lifted off the plane) fails verification: exit 1.
+    samples[len(samples) // 2]["position"][2] += 1e-4
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    assert cli_main(["verify", str(bad), "--task", str(task), "--quiet"]) == 1
+
+
+def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
+    task = tmp_path / "bad.yaml"
+    task.write_text(SHORT_CORRIDOR.replace("semi_axes: [0.15, 0.15, 0.10]", "semi_axes: [0.15, -0.15, 0.10]"))
+    assert cli_main(["plan", str(task), "--out", str(tmp_path / "t.json")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "object.semi_axes" in err and "-0.15" in err
+    assert not (tmp_path / "t.json").exists()

@@ -354,3 +354,13 @@ def test_any_edit_loads_or_gives_a_task_error(edits):
         assert isinstance(parse_task(task), Task)
     except TaskError as err:
         assert "\n" not in str(err)
+
+
+def test_the_shipped_task_files_load():
+    from pathlib import Path
+
+    configs = sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml"))
+    assert len(configs) >= 4
+    for path in configs:
+        task = load_task(path)
+        assert task.world.bounds is not None and task.planner.time > 0, path
