@@ -42,8 +42,9 @@ the object's sizes at least 1e-6 m.
 ``planner`` (optional)
     ``global`` (default ``RRTstar``): an OMPL geometric planner's name; ``time``
     (default 10.0 s, > 0); ``seed`` (default 0, an integer ≥ 0);
-    ``local: {mode, quanta, neighbourhood}`` (defaults ``tuned``, ``pair``, half the
-    smallest semi-axis); ``max_step`` (default none: the planner's choice), metres.
+    ``local: {mode, quanta, neighbourhood}`` (defaults ``tuned``, ``pair``,
+    :func:`~ompl_rolling.local.planner.default_neighbourhood`, 1.5 × the smallest
+    semi-axis); ``max_step`` (default none: the planner's choice), metres.
 
 Bad input raises :class:`TaskError` (a ``ValueError``) with a one-line message naming
 the field by its path (``goal.orientation``, ``workspace.obstacles[1].size``) and the
@@ -69,7 +70,7 @@ from .errors import ChartDomainError, InvalidInputError, NumericalFailure
 from .geometry.surface import Ellipsoid, Sphere, Surface
 from .kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
 from .kinematics.rolling import RollingState
-from .local.planner import MODES, QUANTA
+from .local.planner import MODES, QUANTA, default_neighbourhood
 from .world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
 from .world.obstacles import real, vector
 
@@ -78,7 +79,6 @@ __all__ = ["LocalOptions", "PlannerOptions", "Task", "TaskError", "Tolerance", "
 DEFAULT_TOLERANCE = 1e-3  # metres and radians
 DEFAULT_GLOBAL_PLANNER = "RRTstar"
 DEFAULT_TIME = 10.0  # seconds
-DEFAULT_NEIGHBOURHOOD_FRACTION = 0.5  # of the smallest semi-axis
 MIN_OBJECT_SIZE = 1e-6  # metres
 
 
@@ -415,9 +415,8 @@ class _Parser:
         quanta = local.get("quanta", QUANTA[0])
         if quanta not in QUANTA:
             raise self.error("planner.local.quanta", quanta, f"expected one of {', '.join(QUANTA)}")
-        smallest = min(surface.semi_axes) if isinstance(surface, Ellipsoid) else surface.size
         neighbourhood = self.num("planner.local.neighbourhood",
-                                 local.get("neighbourhood", DEFAULT_NEIGHBOURHOOD_FRACTION * smallest), positive=True)
+                                 local.get("neighbourhood", default_neighbourhood(surface)), positive=True)
         max_step = m.get("max_step")
         if max_step is not None:
             max_step = self.num("planner.max_step", max_step, positive=True)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from ompl import tools as ot
 
-from ompl_rolling.geometry.surface import Ellipsoid
+from ompl_rolling.geometry.surface import Ellipsoid, Sphere
 from ompl_rolling.kinematics.pose import contact_state, quaternion_to_matrix
 from ompl_rolling.kinematics.rolling import RollingState
 from ompl_rolling.planning import RollingSetup
@@ -49,6 +49,17 @@ def test_the_papers_corridor(corridor):
     normals = spheroid.forms(plan.u).frame[..., 2]
     assert np.min(np.abs(normals[:, 2])) > 0.742
     assert plan.stats["rolled_length"] > 5.0  # the object can only advance by loops
+
+
+def test_sphere_among_boxes():
+    ball = Sphere(0.1)
+    boxes = [Box((0.5, 0.3, 0.25), (0.2, 0.3, 0.5), 0.0), Box((0.5, -0.5, 0.25), (0.2, 0.3, 0.5), 0.3)]
+    world = World(ball, boxes, PlaneBounds((-0.3, 1.2), (-0.7, 0.7)))
+    setup = RollingSetup(ball, world)
+    setup.set_start_and_goal(resting(ball, [0, 0, 0, 1], [0.0, 0.0]),
+                             resting(ball, [0.3, 0.2, 0.4, 0.843], [1.0, 0.1]))
+    setup.set_planner("RRTConnect", global_time=0.5)
+    check(setup.solve(time=60.0, seed=2), world)
 
 
 def test_triaxial_ellipsoid_changes_its_resting_face():

@@ -86,7 +86,8 @@ def test_defaults(base):
     p = task.planner
     assert isinstance(p, PlannerOptions)
     assert (p.global_planner, p.time, p.seed, p.max_step) == ("RRTstar", 10.0, 0, None)
-    assert (p.local.mode, p.local.quanta, p.local.neighbourhood) == ("tuned", "pair", pytest.approx(0.05))
+    # Default neighbourhood: 1.5 × the smallest semi-axis (local.planner.default_neighbourhood).
+    assert (p.local.mode, p.local.quanta, p.local.neighbourhood) == ("tuned", "pair", pytest.approx(0.15))
 
 
 def test_planner_options(base):
@@ -95,7 +96,7 @@ def test_planner_options(base):
     p = parse_task(base).planner
     assert (p.global_planner, p.time, p.seed, p.max_step) == ("BITstar", 2.5, 7, 0.002)
     assert (p.local.mode, p.local.quanta, p.local.neighbourhood) == ("paper", "commutator", 0.03)
-    assert parse_task(base | {"planner": {"local": {}}}).planner.local.neighbourhood == pytest.approx(0.05)
+    assert parse_task(base | {"planner": {"local": {}}}).planner.local.neighbourhood == pytest.approx(0.15)
 
 
 def test_chart_state_start_equals_the_physical_one(base):

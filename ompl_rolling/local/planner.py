@@ -50,6 +50,15 @@ _EXACT_X = 1e-9
 QUANTA = ("pair", "commutator")
 
 
+def default_neighbourhood(surface) -> float:
+    """Default radius (m) of the local planner's neighbourhood: 1.5 × the smallest semi-axis
+    of an ellipsoid (the object's size for other surfaces). Loops then have sides up to
+    0.75 of it: large enough to be cheap (translation per metre rolled grows like ρ²),
+    small enough to stay near the contact's resting pole."""
+    axes = getattr(surface, "semi_axes", None)
+    return 1.5 * (min(axes) if axes is not None else surface.size)
+
+
 class LocalPlanningFailed(NumericalFailure):
     """No local plan: a loop could not be built, a root find failed, or the work bound was hit."""
 

@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..kinematics.pose import state_to_pose
 from ..kinematics.rolling import RollingState
+from ..local.planner import default_neighbourhood
 from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem
 from .result import RollingPlan
 from .space import RollingSpace, RollingValidityChecker, quiet_ompl, seed_ompl
@@ -53,7 +54,7 @@ class RollingSetup:
         self.simple_setup.setStateValidityChecker(self.validity)
         self._compile_kernels()
         self.problem: RollingProblem | None = None
-        self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=_default_neighbourhood(surface)))
+        self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=default_neighbourhood(surface)))
         self.planner: RollingPlanner | None = None
 
     def set_start_and_goal(self, start: RollingState, goal: RollingState, *, position_tolerance: float = 1e-3,
@@ -72,7 +73,7 @@ class RollingSetup:
                     neighbourhood: float | None = None, mode: str = "tuned", quanta: str = "pair",
                     max_step: float | None = None, max_replans: int = 3) -> None:
         """Choose the global planner by name and the local steering's parameters."""
-        steering = SteeringOptions(neighbourhood=neighbourhood or _default_neighbourhood(self.surface),
+        steering = SteeringOptions(neighbourhood=neighbourhood or default_neighbourhood(self.surface),
                                    mode=mode, quanta=quanta, max_step=max_step)
         self.options = RollingPlannerOptions(global_planner=global_planner,
                                              global_time=self.options.global_time if global_time is None else global_time,
@@ -114,9 +115,3 @@ class RollingSetup:
         R, t = state_to_pose(self.surface, here.u, here.x, here.psi)
         self.world.certify(np.stack([R, R]), np.stack([t, t]))
         self.world.reset_counter()
-
-
-def _default_neighbourhood(surface) -> float:
-    """Loops up to a third of the object's size: large enough to be cheap (translation per
-    metre rolled grows like ρ²), small enough to stay near the contact."""
-    return 2.0 * surface.size / 3.0
