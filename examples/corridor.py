@@ -15,7 +15,7 @@ import numpy as np
 
 from ompl_rolling.planning import RollingSetup
 from ompl_rolling.task import load_task
-from ompl_rolling.trajectory import trajectory_document, write_json_atomic
+from ompl_rolling.trajectory import save_figure_atomic, trajectory_document, write_json_atomic
 from ompl_rolling.verification import body_of, verify_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,10 +50,8 @@ def save_picture(task, plan, destination: Path) -> None:
               title="the contact stays near the pole: the object advances by loops")
     trace.legend(loc="upper right")
     fig.tight_layout()
-    tmp = destination.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=100)
+    save_figure_atomic(fig, destination, dpi=100)
     plt.close(fig)
-    tmp.replace(destination)
 
 
 def main(argv=None) -> int:

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import ompl_rolling as orl
-from ompl_rolling.trajectory import trajectory_document, write_json_atomic
+from ompl_rolling.trajectory import save_figure_atomic, trajectory_document, write_json_atomic
 
 
 def loop_segments(surface, base, side: float, loops: int):
@@ -59,10 +59,8 @@ def save_picture(path: orl.RolledPath, destination: Path) -> None:
             ylabel="body y (cm)", aspect="equal")
     ax2.legend(loc="upper right")
     fig.tight_layout()
-    tmp = destination.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
+    save_figure_atomic(fig, destination, dpi=110)
     plt.close(fig)
-    tmp.replace(destination)
 
 
 def main(argv=None) -> int:

@@ -62,3 +62,17 @@ def write_json_atomic(document: dict, destination) -> Path:
         os.unlink(tmp)
         raise
     return destination
+
+
+def save_figure_atomic(figure, destination, **savefig_options) -> Path:
+    """Save a matplotlib figure the same way: to a temporary file beside it, then rename."""
+    destination = Path(destination)
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    tmp = destination.with_name(destination.name + ".tmp" + destination.suffix)
+    try:
+        figure.savefig(tmp, **savefig_options)
+        os.replace(tmp, destination)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return destination

@@ -41,3 +41,15 @@ def random_interior_points(surface, n, rng, margin=0.3):
     u1 = rng.uniform(lo[0] + margin, hi[0] - margin, n)
     u2 = rng.uniform(-math.pi, math.pi, n)
     return np.stack([u1, u2], axis=-1)
+
+
+def gauss_image_solid_angle(normals) -> float:
+    """Signed solid angle enclosed by a closed curve of unit normals (m, 3): a fan of spherical
+    triangles from their mean, by Van Oosterom–Strackee, tan(Ω/2) = c·(a×b) / (1 + c·a + c·b + a·b);
+    positive for a curve running counter-clockwise seen from outside."""
+    c = normals.mean(axis=0)
+    c /= np.linalg.norm(c)
+    a, b = normals, np.roll(normals, -1, axis=0)
+    num = np.einsum("j,nj->n", c, np.cross(a, b))
+    den = 1 + a @ c + b @ c + np.sum(a * b, axis=1)
+    return float(np.sum(2 * np.arctan2(num, den)))

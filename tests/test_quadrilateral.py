@@ -11,7 +11,7 @@ from ompl_rolling.kinematics.rolling import RollingState, roll_polyline
 from ompl_rolling.local import QuadrilateralError, geodesic_quadrilateral
 from ompl_rolling.verification import body_of, verify_trajectory
 
-from conftest import bottom_of
+from conftest import bottom_of, gauss_image_solid_angle
 
 #: Relative agreement asked of predicted and rolled actions; the integrator's own error
 #: is about 1e-12 of the length rolled (DEFAULT_TOLERANCE), far below.
@@ -132,16 +132,6 @@ def test_spheroid_pole_symmetry_and_scaling(spheroid):
     assert 8.2 < v_ratio < 8.4 and 4.05 < excess_ratio < 4.15
 
 
-def _gauss_image_solid_angle(normals):
-    """Solid angle enclosed by a closed curve of unit normals (fan of spherical triangles)."""
-    c = normals.mean(axis=0)
-    c /= np.linalg.norm(c)
-    a, b = normals, np.roll(normals, -1, axis=0)
-    num = np.einsum("j,nj->n", c, np.cross(a, b))
-    den = 1 + a @ c + b @ c + np.sum(a * b, axis=1)
-    return float(np.sum(2 * np.arctan2(num, den)))
-
-
 def test_gauss_bonnet_on_the_triaxial_ellipsoid(triaxial):
     """Δψ = φ − π/2 equals ∫∫K dA, the solid angle of the Gauss image of the rolled boundary."""
     q = geodesic_quadrilateral(triaxial, tilted_base(triaxial), 0.3, 1.1, 0.04)
@@ -150,7 +140,7 @@ def test_gauss_bonnet_on_the_triaxial_ellipsoid(triaxial):
     normals = p / np.square(triaxial.semi_axes)  # closed-form normals ∝ D⁻¹p, no chart frame
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     # Chord error of the sampled boundary ~ (h κ)² ≈ 1e-7.
-    assert abs(_gauss_image_solid_angle(normals)) == pytest.approx(q.dpsi, rel=2e-7)
+    assert abs(gauss_image_solid_angle(normals)) == pytest.approx(q.dpsi, rel=2e-7)
     assert q.dpsi > 0.02
 
 

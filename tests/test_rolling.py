@@ -11,7 +11,7 @@ from ompl_rolling.geometry.geodesics import exp_map, log_map
 from ompl_rolling.kinematics.pose import rotation_angle
 from ompl_rolling.kinematics.rolling import RollingState, roll_curve, roll_path, roll_polyline
 
-from conftest import bottom_of
+from conftest import bottom_of, gauss_image_solid_angle
 
 
 def lambert_quadrilateral(r, rho, theta):
@@ -57,17 +57,6 @@ def _geodesic_polygon(surface, vertices):
     return segments
 
 
-def _gauss_map_solid_angle(normals):
-    """Solid angle enclosed by a closed curve of unit normals: fan of spherical triangles."""
-    c = normals.mean(axis=0)
-    c /= np.linalg.norm(c)
-    a, b = normals, np.roll(normals, -1, axis=0)
-    # Van Oosterom–Strackee: tan(Ω/2) = c·(a×b) / (1 + c·a + c·b + a·b)
-    num = np.einsum("j,nj->n", c, np.cross(a, b))
-    den = 1 + a @ c + b @ c + np.sum(a * b, axis=1)
-    return float(np.sum(2 * np.arctan2(num, den)))
-
-
 def _chart_quadrature_of_curvature(surface, axes, boundary):
     """∫∫ K dA over the chart region inside ``boundary`` (m, 2), with K from the ellipsoid's
     closed form and dA = |f_u × f_v| from central differences of the chart points: a fan of
@@ -111,7 +100,7 @@ def test_gauss_bonnet_holonomy_of_closed_loops(name, request):
     p = surface.point(path.u[:-1])
     normals = p / np.square(axes)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    solid_angle = _gauss_map_solid_angle(normals)
+    solid_angle = gauss_image_solid_angle(normals)
     print(f"{name}: holonomy {holonomy:.12f}, solid angle {solid_angle:.12f}", end=" ")
     assert -solid_angle == pytest.approx(holonomy, rel=1e-8)
     # Independent 2: quadrature of the closed-form K over the chart region (chord error ~ (h κ)² ≲ 1e-8).
