@@ -97,3 +97,18 @@ def test_rolling_planner_under_simple_setup_and_benchmark(tmp_path, monkeypatch,
     text = log.read_text()
     assert "RollingLocalLocal" in text
     assert "2 runs" in text, text[:2000]
+
+
+@pytest.mark.parametrize("name", ["corridor_l_shaped", "corridor_low_passage", "corridor_pillars"])
+def test_the_shipped_corridor_variants_solve(name):
+    """The task files users start from: a 90° turn, a 22 cm low passage, pillars to weave between."""
+    from pathlib import Path
+
+    from ompl_rolling.task import load_task
+
+    task = load_task(Path(__file__).resolve().parents[1] / "configs" / f"{name}.yaml")
+    setup = RollingSetup(task.surface, task.world)
+    setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
+                             orientation_tolerance=task.tolerance.orientation)
+    setup.set_planner(task.planner.global_planner, neighbourhood=task.planner.local.neighbourhood)
+    check(setup.solve(time=task.planner.time, seed=task.planner.seed), task.world)

@@ -36,7 +36,8 @@ class RollingSetup:
     surface : the rolling object.
     world : the obstacles and plane bounds (:class:`ompl_rolling.world.World`).
     clearance : the clearance (m) the holonomic path keeps from obstacles, so that it runs
-        in a free tube the local plans can use; default 10 % of the object size.
+        in a free tube the local plans can use; default a quarter of the default
+        neighbourhood (local plans swing out by about half a neighbourhood around γ).
     log_level : OMPL's console log level.
     """
 
@@ -49,7 +50,7 @@ class RollingSetup:
         self.rolling_space = RollingSpace(surface, world.bounds)
         self.simple_setup = og.SimpleSetup(self.rolling_space.space)
         self.si = self.simple_setup.getSpaceInformation()
-        margin = 0.1 * surface.size if clearance is None else float(clearance)
+        margin = 0.25 * default_neighbourhood(surface) if clearance is None else float(clearance)
         self.validity = RollingValidityChecker(self.si, self.rolling_space, world, margin)
         self.simple_setup.setStateValidityChecker(self.validity)
         self._compile_kernels()
