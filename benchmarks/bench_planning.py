@@ -27,7 +27,7 @@ from ompl_rolling.world import PlaneBounds, World
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def corridor_runs(seeds, time_limit):
+def corridor_runs(seeds, time_limit, global_planner=None):
     task = load_task(ROOT / "configs" / "corridor.yaml")
     setup = RollingSetup(task.surface, task.world)
     setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
@@ -35,10 +35,10 @@ def corridor_runs(seeds, time_limit):
     local = task.planner.local
     rows = []
     for seed in seeds:
-        setup.set_planner(task.planner.global_planner, neighbourhood=local.neighbourhood, mode=local.mode,
-                          quanta=local.quanta)
+        setup.set_planner(global_planner or task.planner.global_planner, neighbourhood=local.neighbourhood,
+                          mode=local.mode, quanta=local.quanta)
         plan = setup.solve(time=time_limit, seed=seed)
-        rows.append({"seed": seed, "status": plan.status, **plan.final_error,
+        rows.append({"seed": seed, "global_planner": plan.stats["global_planner"], "status": plan.status, **plan.final_error,
                      **{k: plan.stats[k] for k in ("planning_time", "rolled_length", "maneuvers", "local_plans",
                                                    "replans", "collision_checks")}})
         print(rows[-1], flush=True)
@@ -66,7 +66,10 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--time", type=float, default=120.0, help="time limit per corridor run (s)")
     args = parser.parse_args(argv)
+    # The task's RRT* is anytime: it uses its whole budget (a fifth of the time limit, at most
+    # 10 s) before the steering starts; RRTConnect stops at its first path.
     rows = corridor_runs(range(1, args.seeds + 1), args.time)
+    fast = corridor_runs(range(1, args.seeds + 1), args.time, global_planner="RRTConnect")
     ball = ball_run(30.0)
     exact = [r for r in rows if r["status"] == "exact"]
     summary = {"corridor_runs": len(rows), "corridor_exact": len(exact),
@@ -75,13 +78,18 @@ def main(argv=None) -> int:
                "corridor_median_maneuvers": statistics.median(r["maneuvers"] for r in rows),
                "corridor_worst_errors": {"position": max(r["position"] for r in rows),
                                          "orientation": max(r["orientation"] for r in rows)},
+               "corridor_rrtconnect_exact": sum(r["status"] == "exact" for r in fast),
+               "corridor_rrtconnect_median_time_s": statistics.median(r["planning_time"] for r in fast),
                "ball": ball}
-    write_json_atomic({"benchmark": "planning among obstacles", "summary": summary, "corridor": rows}, args.out)
-    lines = ["| seed | status | time (s) | rolled (m) | maneuvers | position error (m) | orientation error (rad) |",
-             "|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['seed']} | {r['status']} | {r['planning_time']:.1f} | {r['rolled_length']:.1f} | {r['maneuvers']} | "
-              f"{r['position']:.1e} | {r['orientation']:.1e} |" for r in rows]
-    lines += ["", f"corridor: {len(exact)}/{len(rows)} exact, median {summary['corridor_median_time_s']:.1f} s; "
+    write_json_atomic({"benchmark": "planning among obstacles", "summary": summary, "corridor": rows + fast},
+                      args.out)
+    lines = ["| global | seed | status | time (s) | rolled (m) | maneuvers | position error (m) | orientation error (rad) |",
+             "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['global_planner']} | {r['seed']} | {r['status']} | {r['planning_time']:.2f} | {r['rolled_length']:.1f} | "
+              f"{r['maneuvers']} | {r['position']:.1e} | {r['orientation']:.1e} |" for r in rows + fast]
+    lines += ["", f"corridor: {len(exact)}/{len(rows)} exact, median {summary['corridor_median_time_s']:.1f} s with "
+              f"RRTstar; {summary['corridor_rrtconnect_exact']}/{len(fast)} exact, median "
+              f"{summary['corridor_rrtconnect_median_time_s']:.2f} s with RRTConnect; "
               f"ball in free space: {ball['status']} in {ball['planning_time']:.1f} s "
               f"(errors {ball['position']:.1e} m, {ball['orientation']:.1e} rad)"]
     args.out.with_suffix(".md").write_text("\n".join(lines) + "\n")

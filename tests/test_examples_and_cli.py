@@ -107,3 +107,13 @@ def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "object.semi_axes" in err and "-0.15" in err
     assert not (tmp_path / "t.json").exists()
+
+
+def test_cli_out_of_time_writes_the_best_trajectory_marked_approximate(tmp_path, capsys):
+    task = tmp_path / "far.yaml"
+    task.write_text(SHORT_CORRIDOR.replace("contact: [0.15, 0.0]}", "contact: [1.0, 0.0]}"))
+    out = tmp_path / "traj.json"
+    assert cli_main(["plan", str(task), "--out", str(out), "--time", "0.05", "--quiet"]) == 3
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "approximate" and doc["final_error"]["position"] > 1e-3
+    assert len(doc["samples"]) >= 1

@@ -112,3 +112,25 @@ def test_the_shipped_corridor_variants_solve(name):
                              orientation_tolerance=task.tolerance.orientation)
     setup.set_planner(task.planner.global_planner, neighbourhood=task.planner.local.neighbourhood)
     check(setup.solve(time=task.planner.time, seed=task.planner.seed), task.world)
+
+
+@pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar"])
+def test_global_planners_by_name(name, corridor):
+    spheroid, world = corridor
+    setup = RollingSetup(spheroid, world)
+    setup.set_start_and_goal(resting(spheroid, [0, 0, 0, 1], [0.0, 0.0]), resting(spheroid, [0, 0, 0, 1], [0.1, 0.0]))
+    setup.set_planner(name, neighbourhood=0.16, global_time=0.3)
+    plan = setup.solve(time=30.0, seed=4)
+    assert plan.stats["global_planner"] == name
+    check(plan, world)
+
+
+def test_unknown_global_planner_is_named():
+    from ompl_rolling.errors import InvalidInputError
+
+    spheroid = Ellipsoid((0.15, 0.15, 0.10))
+    setup = RollingSetup(spheroid, World(spheroid, [], PlaneBounds((-1, 1), (-1, 1))))
+    setup.set_start_and_goal(resting(spheroid, [0, 0, 0, 1], [0.0, 0.0]), resting(spheroid, [0, 0, 0, 1], [0.1, 0.0]))
+    setup.set_planner("BITstar")  # bound, but its informed sampler cannot sample this space
+    with pytest.raises(InvalidInputError, match=r"planner.global: unknown planner; available: RRTstar"):
+        setup.solve(time=1.0)

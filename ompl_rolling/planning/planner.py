@@ -25,9 +25,11 @@ from .result import RollingPlan, assemble_plan
 from .space import RollingSpace
 from .steering import SteeringOptions, steer_along
 
-#: OMPL geometric planners this package can use for the holonomic path, by name.
-GLOBAL_PLANNERS = ("RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar", "BITstar", "InformedRRTstar",
-                   "SORRTstar", "FMT", "BFMT", "KPIECE1", "BKPIECE1", "LBKPIECE1", "AORRTC")
+#: OMPL geometric planners this package can use for the holonomic path, by name. Not listed:
+#: the informed planners (BITstar, InformedRRTstar, SORRTstar), whose samplers do not support
+#: compound state spaces, the KPIECE family, which needs a projection, and FMT/BFMT, which found
+#: no path on the corridor with their default sample counts.
+GLOBAL_PLANNERS = ("RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar")
 
 
 def available_global_planners() -> list[str]:
