@@ -14,6 +14,9 @@ from .kinematics.rolling import RolledPath
 
 FORMAT = "ompl_rolling/trajectory-1"
 
+#: The format promises consecutive samples' contacts at most this far apart (metres).
+MAX_CONTACT_STEP = 1e-3
+
 
 def object_description(surface) -> dict:
     """The object as the task and trajectory files describe it."""

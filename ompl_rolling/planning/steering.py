@@ -20,7 +20,8 @@ import numpy as np
 
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.surface import Surface
-from ..kinematics.rolling import RollingState
+from ..kinematics.rolling import RollingState, dense_sample_spacing
+from ..trajectory import MAX_CONTACT_STEP
 from ..local.planner import LocalLocalPlanner, LocalPlan, LocalTolerance
 
 
@@ -42,7 +43,8 @@ class SteeringOptions:
         far less per metre rolled (∝ ρ²), so they come second.
     keep_clear : clearance (m) every accepted local plan must keep from the obstacles, on
         top of being certified collision-free (0: none).
-    max_step : sample spacing of the rolled motions (m); default dense.
+    max_step : sample spacing of the rolled motions (m); default dense, and at most the
+        trajectory format's 1 mm.
     """
 
     neighbourhood: float
@@ -86,6 +88,7 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
     why; the caller may replan γ from ``reached``).
     """
     outcome = SteeringOutcome(reached=start)
+    max_step = options.max_step or min(dense_sample_spacing(surface), MAX_CONTACT_STEP)
     reach_x = options.neighbourhood if options.reach_x is None else options.reach_x
     scale = 1.0
     neighbourhood = options.neighbourhood
@@ -105,7 +108,7 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
         j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * options.reach_psi)
         target = goal if j == len(gamma) - 1 else gamma[j]
         planner = LocalLocalPlanner(surface, neighbourhood=neighbourhood, mode=options.mode,
-                                    quanta=options.quanta, max_step=options.max_step,
+                                    quanta=options.quanta, max_step=max_step,
                                     orientation=turns * math.pi / 2)
         failure = None
         try:
