@@ -137,10 +137,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    from .errors import InvalidInputError
+    from .errors import OmplRollingError
     try:
         return args.run(args)
-    except InvalidInputError as exc:  # bad input: one line, no traceback
+    except OmplRollingError as exc:  # bad input (the ValueError kinds): one line, no traceback
+        if not isinstance(exc, ValueError):
+            raise
         print(f"ompl-rolling: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
 

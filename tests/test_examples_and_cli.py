@@ -117,3 +117,15 @@ def test_cli_out_of_time_writes_the_best_trajectory_marked_approximate(tmp_path,
     doc = json.loads(out.read_text())
     assert doc["status"] == "approximate" and doc["final_error"]["position"] > 1e-3
     assert len(doc["samples"]) >= 1
+
+
+def test_cli_verifies_a_plan_in_free_space(tmp_path):
+    task = tmp_path / "free.yaml"
+    task.write_text("object: {shape: sphere, radius: 0.1}\n"
+                    "workspace: {bounds: {x: [-1, 1], y: [-1, 1]}}\n"
+                    "start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}\n"
+                    "goal: {orientation: [0, 0, 0, 1], contact: [0.05, 0.02]}\n"
+                    "planner: {global: RRTConnect, time: 20.0}\n")
+    out = tmp_path / "traj.json"
+    assert cli_main(["plan", str(task), "--out", str(out), "--quiet"]) == 0
+    assert cli_main(["verify", str(out), "--task", str(task), "--quiet"]) == 0

@@ -134,3 +134,17 @@ def test_unknown_global_planner_is_named():
     setup.set_planner("BITstar")  # bound, but its informed sampler cannot sample this space
     with pytest.raises(InvalidInputError, match=r"planner.global: unknown planner; available: RRTstar"):
         setup.solve(time=1.0)
+
+
+def test_setup_works_for_any_long_axis_and_near_obstacles():
+    """The longest axis along z (the chart's poles at the resting points of other objects), and a
+    start nearer an obstacle than the path's clearance margin: the margin shrinks to fit."""
+    tall = Ellipsoid((0.08, 0.11, 0.15))
+    world = World(tall, [Box((0.3, 0.0, 0.2), (0.1, 0.4, 0.4), 0.0)], PlaneBounds((-0.5, 1.0), (-0.5, 0.5)))
+    setup = RollingSetup(tall, world)
+    lying = [math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)]  # body z horizontal, body y down
+    start = resting(tall, lying, [0.14, 0.0])
+    setup.set_start_and_goal(start, resting(tall, lying, [-0.2, 0.0]))
+    clearance = setup.validity.distance_of(start)
+    assert 0 < clearance < 0.25 * 1.5 * 0.08
+    assert setup.validity.clearance_margin == pytest.approx(0.5 * clearance)

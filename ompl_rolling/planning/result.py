@@ -49,8 +49,11 @@ class RollingPlan:
 
     @property
     def segment_ends(self) -> np.ndarray:
-        """Sample index of every segment end (every one is a sample)."""
-        return np.searchsorted(self.s, np.cumsum(self.segments[:, 1]) - 1e-12)
+        """Sample index of every segment end (every one is a sample): the nearest sample to
+        each cumulative length, robust to the round-off of long sums."""
+        ends = np.cumsum(self.segments[:, 1])
+        i = np.clip(np.searchsorted(self.s, ends), 1, len(self.s) - 1)
+        return np.where(np.abs(self.s[i - 1] - ends) <= np.abs(self.s[i] - ends), i - 1, i)
 
 
 def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str, planning_time: float) -> RollingPlan:

@@ -50,8 +50,8 @@ class RollingSetup:
         self.rolling_space = RollingSpace(surface, world.bounds)
         self.simple_setup = og.SimpleSetup(self.rolling_space.space)
         self.si = self.simple_setup.getSpaceInformation()
-        margin = 0.25 * default_neighbourhood(surface) if clearance is None else float(clearance)
-        self.validity = RollingValidityChecker(self.si, self.rolling_space, world, margin)
+        self._clearance = 0.25 * default_neighbourhood(surface) if clearance is None else float(clearance)
+        self.validity = RollingValidityChecker(self.si, self.rolling_space, world, self._clearance)
         self.simple_setup.setStateValidityChecker(self.validity)
         self._compile_kernels()
         self.problem: RollingProblem | None = None
@@ -64,6 +64,10 @@ class RollingSetup:
             if not (math.isfinite(value) and value > 0):
                 raise InvalidInputError(name, value, "expected a positive number")
         self.problem = RollingProblem(self.surface, self.world, start, goal, position_tolerance, orientation_tolerance)
+        # A start or goal nearer an obstacle than the path's clearance margin would be invalid
+        # to OMPL: shrink the margin to half their clearance (they are collision-free).
+        ends = min(self.validity.distance_of(start), self.validity.distance_of(goal))
+        self.validity.clearance_margin = min(self._clearance, 0.5 * ends) if ends > 0 else self._clearance
         s, g = self.si.allocState(), self.si.allocState()
         self.rolling_space.write(s, start)
         self.rolling_space.write(g, goal)
@@ -105,9 +109,7 @@ class RollingSetup:
         process) is not charged to a solve's time limit."""
         from ..geometry.geodesics import exp_map, log_map
         from ..local.planner import LocalLocalPlanner
-        u = self.surface.support_chart([0.0, 0.0, -1.0]) if self.surface.domain.contains_point(
-            self.surface.support_chart([0.0, 0.0, -1.0])) else np.mean(
-            [self.surface.domain.lower, self.surface.domain.upper], axis=0)
+        u = np.mean([self.surface.domain.lower, self.surface.domain.upper], axis=0)  # inside any chart
         here = RollingState.of(u, [0.5 * sum(self.world.bounds.x), 0.5 * sum(self.world.bounds.y)], 0.0)
         self.validity.distance_of(here)
         log_map(self.surface, u, exp_map(self.surface, u, 0.3, 0.01 * self.surface.size).end)

@@ -505,8 +505,8 @@ def verify_trajectory(
         d = np.empty(n)
         for i in range(n):
             d[i] = float(obstacles.distance(R[i], t[i]))
-            if not np.isfinite(d[i]):
-                raise VerificationInputError(f"obstacles.distance: non-finite value {float(d[i])!r} at sample {i}")
+            if np.isnan(d[i]) or d[i] == -np.inf:  # +inf: nothing to hit (a world without obstacles)
+                raise VerificationInputError(f"obstacles.distance: invalid value {float(d[i])!r} at sample {i}")
         certified = dense | (d[:-1] + d[1:] > motion)
         collide = np.flatnonzero(d <= 0.0)
         uncert = np.flatnonzero(~certified)
