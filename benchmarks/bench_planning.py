@@ -29,15 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def corridor_runs(seeds, time_limit, global_planner=None):
     task = load_task(ROOT / "configs" / "corridor.yaml")
-    setup = RollingSetup(task.surface, task.world)
-    setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
-                             orientation_tolerance=task.tolerance.orientation)
-    local = task.planner.local
     rows = []
     for seed in seeds:
-        setup.set_planner(global_planner or task.planner.global_planner, neighbourhood=local.neighbourhood,
-                          mode=local.mode, quanta=local.quanta)
-        plan = setup.solve(time=time_limit, seed=seed)
+        plan = RollingSetup.from_task(task, global_planner=global_planner).solve(time=time_limit, seed=seed)
         rows.append({"seed": seed, "global_planner": plan.stats["global_planner"], "status": plan.status, **plan.final_error,
                      **{k: plan.stats[k] for k in ("planning_time", "rolled_length", "maneuvers", "local_plans",
                                                    "replans", "collision_checks")}})

@@ -16,7 +16,6 @@ import numpy as np
 from ompl_rolling.planning import RollingSetup
 from ompl_rolling.task import load_task
 from ompl_rolling.trajectory import save_figure_atomic, trajectory_document, write_json_atomic
-from ompl_rolling.verification import body_of, verify_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -62,18 +61,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     task = load_task(args.task)
-    setup = RollingSetup(task.surface, task.world)
-    setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
-                             orientation_tolerance=task.tolerance.orientation)
-    local = task.planner.local
-    setup.set_planner(task.planner.global_planner, neighbourhood=local.neighbourhood, mode=local.mode,
-                      quanta=local.quanta, max_step=task.planner.max_step)
-    plan = setup.solve(time=args.time or task.planner.time, seed=task.planner.seed)
+    plan = RollingSetup.from_task(task).solve(time=args.time or task.planner.time, seed=task.planner.seed)
 
     R, t = plan.poses()
-    report = verify_trajectory(body_of(task.surface), R, t, plan.x, start=task.start_pose, goal=task.goal_pose,
-                               position_tolerance=task.tolerance.position,
-                               orientation_tolerance=task.tolerance.orientation, obstacles=task.world)
+    report = task.verify(R, t, plan.x)
     json_path = write_json_atomic(trajectory_document(plan, plan.segments, status=plan.status,
                                                       final_error=plan.final_error,
                                                       stats={k: v for k, v in plan.stats.items()}),

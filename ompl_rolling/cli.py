@@ -46,11 +46,7 @@ def _plan(args) -> int:
     options = task.planner
     time_limit = args.time if args.time is not None else options.time
     seed = args.seed if args.seed is not None else options.seed
-    setup = RollingSetup(task.surface, task.world)
-    setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
-                             orientation_tolerance=task.tolerance.orientation)
-    setup.set_planner(options.global_planner, neighbourhood=options.local.neighbourhood,
-                      mode=options.local.mode, quanta=options.local.quanta, max_step=options.max_step)
+    setup = RollingSetup.from_task(task)
     if not args.quiet:
         print(f"planning {args.task} with {options.global_planner} for at most {time_limit:g} s (seed {seed})",
               file=sys.stderr)
@@ -77,7 +73,6 @@ def _verify(args) -> int:
 
     from .kinematics.pose import quaternion_to_matrix
     from .task import load_task
-    from .verification import body_of, verify_trajectory
     from .errors import InvalidInputError
 
     task = load_task(args.task)
@@ -89,9 +84,7 @@ def _verify(args) -> int:
         contact = np.array([s["contact"] for s in samples], dtype=float)
     except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
         raise InvalidInputError("trajectory", str(args.trajectory), f"not a readable trajectory file ({exc})") from None
-    report = verify_trajectory(body_of(task.surface), R, t, contact, start=task.start_pose, goal=task.goal_pose,
-                               position_tolerance=task.tolerance.position,
-                               orientation_tolerance=task.tolerance.orientation, obstacles=task.world)
+    report = task.verify(R, t, contact)
     if args.json:
         print(json.dumps({"ok": report.ok, "failures": report.failures}))
     elif not args.quiet:

@@ -150,6 +150,14 @@ class Task:
     planner: PlannerOptions
     source: str
 
+    def verify(self, R, t, contact):
+        """First-principles check of a sampled trajectory (R (N,3,3), t (N,3), contact (N,2))
+        for this task: rolling, obstacles, and start and goal within the tolerance."""
+        from .verification import body_of, verify_trajectory
+        return verify_trajectory(body_of(self.surface), R, t, contact, start=self.start_pose,
+                                 goal=self.goal_pose, position_tolerance=self.tolerance.position,
+                                 orientation_tolerance=self.tolerance.orientation, obstacles=self.world)
+
 
 # --------------------------------------------------------------------------- YAML
 

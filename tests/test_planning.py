@@ -107,11 +107,7 @@ def test_the_shipped_corridor_variants_solve(name):
     from ompl_rolling.task import load_task
 
     task = load_task(Path(__file__).resolve().parents[1] / "configs" / f"{name}.yaml")
-    setup = RollingSetup(task.surface, task.world)
-    setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
-                             orientation_tolerance=task.tolerance.orientation)
-    setup.set_planner(task.planner.global_planner, neighbourhood=task.planner.local.neighbourhood)
-    check(setup.solve(time=task.planner.time, seed=task.planner.seed), task.world)
+    check(RollingSetup.from_task(task).solve(time=task.planner.time, seed=task.planner.seed), task.world)
 
 
 @pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar"])

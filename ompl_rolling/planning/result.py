@@ -61,15 +61,16 @@ def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str,
     surface = problem.surface
     if plans:
         segments = np.concatenate([p.segments for p in plans])
-        pieces_s, offset = [], 0.0
-        for k, p in enumerate(plans):
-            first = 0 if k == 0 else 1  # each plan starts where the previous one ended
-            pieces_s.append(p.path.s[first:] + offset)
-            offset += p.path.s[-1]
-        s = np.concatenate(pieces_s)
-        u = np.concatenate([p.path.u[(0 if k == 0 else 1):] for k, p in enumerate(plans)])
-        x = np.concatenate([p.path.x[(0 if k == 0 else 1):] for k, p in enumerate(plans)])
-        psi = np.concatenate([p.path.psi[(0 if k == 0 else 1):] for k, p in enumerate(plans)])
+        offsets = np.concatenate([[0.0], np.cumsum([p.path.s[-1] for p in plans])[:-1]])
+
+        def joined(values):
+            # Each plan starts where the previous one ended: drop its repeated first sample.
+            return np.concatenate([v if k == 0 else v[1:] for k, v in enumerate(values)])
+
+        s = joined([p.path.s + o for p, o in zip(plans, offsets)])
+        u = joined([p.path.u for p in plans])
+        x = joined([p.path.x for p in plans])
+        psi = joined([p.path.psi for p in plans])
         final = plans[-1].final
     else:
         segments = np.empty((0, 2))

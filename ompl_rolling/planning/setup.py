@@ -58,6 +58,18 @@ class RollingSetup:
         self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=default_neighbourhood(surface)))
         self.planner: RollingPlanner | None = None
 
+    @classmethod
+    def from_task(cls, task, *, global_planner: str | None = None) -> "RollingSetup":
+        """A setup with the task's object, world, start, goal, tolerance and planner options
+        (``global_planner`` overrides the task's)."""
+        setup = cls(task.surface, task.world)
+        setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
+                                 orientation_tolerance=task.tolerance.orientation)
+        local = task.planner.local
+        setup.set_planner(global_planner or task.planner.global_planner, neighbourhood=local.neighbourhood,
+                          mode=local.mode, quanta=local.quanta, max_step=task.planner.max_step)
+        return setup
+
     def set_start_and_goal(self, start: RollingState, goal: RollingState, *, position_tolerance: float = 1e-3,
                            orientation_tolerance: float = 1e-3) -> None:
         for name, value in (("tolerance.position", position_tolerance), ("tolerance.orientation", orientation_tolerance)):
