@@ -40,18 +40,22 @@ the object's sizes at least 1e-6 m.
     Position error: distance of the final from the goal contact point; orientation
     error: angle of ``R_finalᵀ R_goal``. Both > 0.
 ``planner`` (optional)
-    ``global`` (default ``RRTstar``): an OMPL geometric planner's name; ``time``
-    (default 10.0 s, > 0); ``seed`` (default 0, an integer ≥ 0);
+    ``global`` (default ``RRTstar``): an OMPL geometric planner's name, one of
+    :func:`~ompl_rolling.planning.planner.available_global_planners`; ``time``
+    (default 10.0 s, > 0); ``seed`` (default 0, an integer in [0, 2**64 − 1], OMPL's range);
     ``local: {mode, quanta, neighbourhood}`` (defaults ``tuned``, ``pair``,
     :func:`~ompl_rolling.local.planner.default_neighbourhood`, 1.5 × the smallest
-    semi-axis); ``max_step`` (default none: the planner's choice), metres.
+    semi-axis; a default is not held to the 1e6 limit on numbers given); ``max_step``
+    (default none: the planner's choice), metres.
 
 Bad input raises :class:`TaskError` (a ``ValueError``) with a one-line message naming
 the field by its path (``goal.orientation``, ``workspace.obstacles[1].size``) and the
-value received. Tasks that cannot be solved are refused at load time, with the
-reason: start or goal in collision (naming the obstacle), an object taller than a
-horizontal ceiling in every orientation, a start or goal contact outside the bounds
-or outside the chart's domain.
+value received (shortened: :func:`~ompl_rolling.errors.short_repr`). Malformed YAML is
+reported on the field ``yaml`` with its line and column; so are documents nested more
+than 100 levels deep or whose aliases expand to more than 100 000 values. Tasks that
+cannot be solved are refused at load time, with the reason: start or goal in
+collision (naming the obstacle), an object taller than a horizontal ceiling in every
+orientation, a start or goal contact outside the bounds or outside the chart's domain.
 """
 
 from __future__ import annotations
@@ -66,7 +70,7 @@ from typing import NamedTuple
 import numpy as np
 import yaml
 
-from .errors import ChartDomainError, InvalidInputError, NumericalFailure
+from .errors import ChartDomainError, InvalidInputError, NumericalFailure, short_repr
 from .geometry.surface import Ellipsoid, Sphere, Surface
 from .kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
 from .kinematics.rolling import RollingState
@@ -80,6 +84,9 @@ DEFAULT_TOLERANCE = 1e-3  # metres and radians
 DEFAULT_GLOBAL_PLANNER = "RRTstar"
 DEFAULT_TIME = 10.0  # seconds
 MIN_OBJECT_SIZE = 1e-6  # metres
+MAX_SEED = 2**64 - 1  # OMPL's seeds are 64-bit unsigned (ou.RNG.setSeed)
+MAX_YAML_DEPTH = 100  # levels of nesting; a task needs about 6
+MAX_YAML_VALUES = 100_000  # values in the document once aliases are expanded; a task needs about 100
 
 
 class TaskError(InvalidInputError):
@@ -89,10 +96,7 @@ class TaskError(InvalidInputError):
     def __init__(self, field: str, value, reason: str, source: str | None = None):
         super().__init__(field, value, reason)
         self.source = source
-        shown = repr(_plain(value))
-        if len(shown) > 160:
-            shown = shown[:150] + " ... " + shown[-5:]
-        message = f"{field}: {reason} (got {shown})"
+        message = f"{field}: {reason} (got {short_repr(_plain(value))})"
         if source is not None:
             message = f"{source}: {message}"
         self.args = (" ".join(message.splitlines()),)
@@ -165,7 +169,83 @@ class _Loader(yaml.SafeLoader):
     """Safe loader that rejects duplicate keys and reads ``1e-3`` as a number.
 
     (YAML 1.1 floats need a dot, so PyYAML reads ``1e-3`` as a string: not what
-    anyone writing a tolerance means.)"""
+    anyone writing a tolerance means.)
+
+    It also refuses, as a :class:`yaml.MarkedYAMLError` with the place, documents
+    nested more than :data:`MAX_YAML_DEPTH` levels (PyYAML would exhaust Python's
+    recursion), documents whose aliases expand to more than :data:`MAX_YAML_VALUES`
+    values or refer to themselves (an alias bomb: 700 bytes that expand to 10**9
+    strings), and scalars Python cannot convert (an integer of 5000 digits, a date
+    such as 2024-13-01)."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        if self._depth >= MAX_YAML_DEPTH:
+            raise yaml.composer.ComposerError(None, None, f"nested too deeply (more than {MAX_YAML_DEPTH} levels)",
+                                              self.peek_event().start_mark)
+        self._depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def compose_document(self):
+        node = super().compose_document()
+        _check_expansion(node)
+        return node
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep=deep)
+        except (ValueError, OverflowError) as exc:  # int(), datetime() on a scalar that matched their pattern
+            detail = " ".join(str(exc).split(";")[0].split())
+            if len(detail) > 100:
+                detail = detail[:95] + " ..."
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read the value here ({type(exc).__name__}: {detail})", node.start_mark) from None
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    return []
+
+
+def _check_expansion(root) -> None:
+    """Refuse a node graph (aliases shared, not copied) that expands to more than
+    MAX_YAML_VALUES values or MAX_YAML_DEPTH levels, or that contains itself. Iterative,
+    each node visited once: linear in the size of the text."""
+    size, depth, open_ = {}, {}, set()
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        if done:
+            open_.discard(node)
+            children = _children(node)
+            size[node] = 1 + sum(size[c] for c in children)
+            depth[node] = 1 + max((depth[c] for c in children), default=0)
+            if size[node] > MAX_YAML_VALUES:
+                raise yaml.composer.ComposerError(
+                    None, None, f"aliases expand this value to {size[node]} values (at most {MAX_YAML_VALUES})",
+                    node.start_mark)
+            if depth[node] > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"aliases nest this value too deeply (more than {MAX_YAML_DEPTH} levels)",
+                    node.start_mark)
+            continue
+        if node in size:
+            continue
+        open_.add(node)
+        stack.append((node, True))
+        for child in _children(node):
+            if child in open_:
+                raise yaml.composer.ComposerError(None, None, "an alias refers to a value that contains it",
+                                                  node.start_mark)
+            if child not in size:
+                stack.append((child, False))
 
 
 _Loader.add_implicit_resolver(
@@ -205,26 +285,63 @@ def load_task(path) -> Task:
         with open(source, encoding="utf-8") as fh:
             text = fh.read()
     except FileNotFoundError:
-        raise TaskError("task", source, "no such file") from None
+        raise TaskError("task", source, "no such file", source) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise TaskError("task", source, f"cannot read the file ({type(exc).__name__}: {exc})") from None
+        raise TaskError("task", source, f"cannot read the file ({type(exc).__name__}: {exc})", source) from None
+    loader = None
     try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+        loader = _Loader(text)  # its reader checks the characters at once
+        data = loader.get_single_data()
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        problem = exc.problem or exc.context or "malformed YAML"
-        if mark is None:
-            raise TaskError("yaml", None, f"malformed YAML: {problem}", source) from None
-        lines = text.splitlines()
-        line = lines[mark.line].strip() if mark.line < len(lines) else ""
-        raise TaskError("yaml", line, f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: "
-                                      f"{problem}", source) from None
+        raise _yaml_error(text, exc.problem_mark, exc.problem, exc.context_mark, exc.context, source) from None
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow: a position, no mark
+        line, column = _line_column(text, exc.position)
+        character = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        raise _yaml_error(text, yaml.Mark(source, exc.position, line, column, None, None),
+                          f"unacceptable character #x{character:04x}: {exc.reason}", None, None, source) from None
     except yaml.YAMLError as exc:
         raise TaskError("yaml", None, f"malformed YAML: {exc}", source) from None
+    except RecursionError:  # MAX_YAML_DEPTH comes first, unless the caller's stack leaves little room
+        raise _yaml_error(text, loader.get_mark() if loader is not None else None,
+                          "nested too deeply for the YAML parser", None, None, source) from None
+    finally:
+        if loader is not None:
+            loader.dispose()
     if data is None:
         raise TaskError("task", source, "empty file: expected a mapping with object, workspace, start and goal",
                         source)
     return parse_task(data, base_dir=os.path.dirname(os.path.abspath(source)), source=source)
+
+
+def _line_column(text: str, position: int) -> tuple[int, int]:
+    """0-based line and column of a character index."""
+    line = text.count("\n", 0, position)
+    return line, position - (text.rfind("\n", 0, position) + 1)
+
+
+def _yaml_error(text: str, mark, problem, context_mark, context, source) -> TaskError:
+    """A TaskError on ``yaml``: the place (line and column, 1-based), PyYAML's context with its
+    own place (``while scanning a quoted scalar at line 2, column 16``: where an unclosed quote
+    opened), the problem; the value shown is the line, or the context's line if the problem's
+    is blank (the end of the file)."""
+    mark = mark or context_mark
+    problem = problem or context or "malformed YAML"
+    if context == problem:
+        context = None
+    if mark is None:
+        return TaskError("yaml", None, f"malformed YAML: {problem}", source)
+    lines = text.splitlines()
+
+    def line_at(m):
+        return lines[m.line].strip() if m is not None and m.line < len(lines) else ""
+
+    where = f"line {mark.line + 1}, column {mark.column + 1}"
+    if context:
+        if context_mark is not None and (context_mark.line, context_mark.column) != (mark.line, mark.column):
+            context = f"{context} at line {context_mark.line + 1}, column {context_mark.column + 1}"
+        problem = f"{context}: {problem}"
+    shown = line_at(mark) or line_at(context_mark)
+    return TaskError("yaml", shown, f"malformed YAML at {where}: {problem}", source)
 
 
 # --------------------------------------------------------------------------- parsing
@@ -250,6 +367,9 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
     top = p.mapping("", mapping, required=("object", "workspace", "start", "goal"),
                     optional=("tolerance", "planner"))
     surface = p.surface(top["object"])
+    # The cheap sections before the obstacles, start and goal (whose checks compile numba kernels).
+    planner = p.planner(top.get("planner", {}), surface)
+    tolerance = p.tolerance(top.get("tolerance", {}))
     workspace = p.mapping("workspace", top["workspace"], required=("bounds",), optional=("obstacles",))
     bounds = p.bounds(workspace["bounds"])
     raw_obstacles = workspace.get("obstacles", [])
@@ -260,8 +380,6 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
 
     start, start_pose, start_field = p.state("start", top["start"], surface)
     goal, goal_pose, goal_field = p.state("goal", top["goal"], surface)
-    tolerance = p.tolerance(top.get("tolerance", {}))
-    planner = p.planner(top.get("planner", {}), surface)
 
     # Impossible tasks, refused before any planning.
     if not world.fits_under_ceilings():
@@ -293,6 +411,14 @@ def _join(prefix: str, field: str) -> str:
     return f"{prefix}.{field}" if prefix else field
 
 
+def _key_name(key) -> str:
+    """A mapping key as a field path shows it: as is if it is a plain string, else its
+    (escaped, one-line) repr: ``'\\x1e'``, ``''``, ``' x'``."""
+    if isinstance(key, str) and key and key.isprintable() and key.strip() == key and len(key) <= 40:
+        return key
+    return short_repr(key)
+
+
 class _Parser:
     """Section parsers; every error goes through :meth:`error`, naming the full field path."""
 
@@ -321,7 +447,7 @@ class _Parser:
         for key in value:
             if key not in required and key not in optional:
                 allowed = ", ".join(list(required) + list(optional))
-                raise self.error(_join(path, str(key)), value[key], f"unknown key (expected: {allowed})")
+                raise self.error(_join(path, _key_name(key)), value[key], f"unknown key (expected: {allowed})")
         for key in required:
             if key not in value:
                 raise self.error(_join(path, key), sorted(map(str, value)),
@@ -329,7 +455,13 @@ class _Parser:
         return value
 
     # -- sections ---------------------------------------------------------------------
+    _SHAPES = ("sphere", "ellipsoid")
+
     def surface(self, raw) -> Surface:
+        if isinstance(raw, dict) and "shape" in raw and not (isinstance(raw["shape"], str)
+                                                             and raw["shape"] in self._SHAPES):
+            # The shape first: the keys of an unknown shape ({shape: cube, size: 0.2}) are not the error.
+            raise self.error("object.shape", raw["shape"], "expected sphere or ellipsoid")
         if isinstance(raw, dict) and raw.get("shape") == "sphere":
             m = self.mapping("object", raw, required=("shape", "radius"))
             radius = self.num("object.radius", m["radius"], positive=True)
@@ -343,7 +475,7 @@ class _Parser:
             self.not_tiny("object.semi_axes", min(axes), list(axes))
             with self.under("object"):
                 return Ellipsoid(axes)
-        m = self.mapping("object", raw, required=("shape",), optional=("radius", "semi_axes"))
+        m = self.mapping("object", raw, required=("shape",), optional=("radius", "semi_axes"))  # raises
         raise self.error("object.shape", m["shape"], "expected sphere or ellipsoid")
 
     def bounds(self, raw) -> PlaneBounds:
@@ -409,13 +541,19 @@ class _Parser:
 
     def planner(self, raw, surface: Surface) -> PlannerOptions:
         m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step"))
+        from .planning.planner import available_global_planners  # imports OMPL, compiles nothing
+
         name = m.get("global", DEFAULT_GLOBAL_PLANNER)
         if not isinstance(name, str) or not name.strip():
             raise self.error("planner.global", name, "expected the name of an OMPL geometric planner")
+        if name.strip() not in available_global_planners():
+            raise self.error("planner.global", name,
+                             f"unknown planner; available: {', '.join(available_global_planners())}")
         time = self.num("planner.time", m.get("time", DEFAULT_TIME), positive=True)
         seed = m.get("seed", 0)
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-            raise self.error("planner.seed", seed, "expected a non-negative integer")
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:
+            raise self.error("planner.seed", seed, "expected a non-negative integer below 2**64 (OMPL's seeds "
+                                                   "are 64-bit)")
         local = self.mapping("planner.local", m.get("local", {}), optional=("mode", "quanta", "neighbourhood"))
         mode = local.get("mode", MODES[0])
         if mode not in MODES:
@@ -423,8 +561,10 @@ class _Parser:
         quanta = local.get("quanta", QUANTA[0])
         if quanta not in QUANTA:
             raise self.error("planner.local.quanta", quanta, f"expected one of {', '.join(QUANTA)}")
-        neighbourhood = self.num("planner.local.neighbourhood",
-                                 local.get("neighbourhood", default_neighbourhood(surface)), positive=True)
+        if "neighbourhood" in local:
+            neighbourhood = self.num("planner.local.neighbourhood", local["neighbourhood"], positive=True)
+        else:  # derived from the object's size (already checked): not held to the limits on what is typed in
+            neighbourhood = float(default_neighbourhood(surface))
         max_step = m.get("max_step")
         if max_step is not None:
             max_step = self.num("planner.max_step", max_step, positive=True)

@@ -91,10 +91,10 @@ def test_defaults(base):
 
 
 def test_planner_options(base):
-    base["planner"] = {"global": "BITstar", "time": 2.5, "seed": 7, "max_step": 0.002,
+    base["planner"] = {"global": "PRMstar", "time": 2.5, "seed": 7, "max_step": 0.002,
                        "local": {"mode": "paper", "quanta": "commutator", "neighbourhood": 0.03}}
     p = parse_task(base).planner
-    assert (p.global_planner, p.time, p.seed, p.max_step) == ("BITstar", 2.5, 7, 0.002)
+    assert (p.global_planner, p.time, p.seed, p.max_step) == ("PRMstar", 2.5, 7, 0.002)
     assert (p.local.mode, p.local.quanta, p.local.neighbourhood) == ("paper", "commutator", 0.03)
     assert parse_task(base | {"planner": {"local": {}}}).planner.local.neighbourhood == pytest.approx(0.15)
 

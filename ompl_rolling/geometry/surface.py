@@ -193,10 +193,13 @@ class Surface:
             u = grid[np.argmax(flat @ points.T, axis=1)]
         else:
             u = np.array(np.broadcast_to(u_guess, flat.shape[:-1] + (2,)), dtype=float)
+        du = np.full_like(u, np.inf)
         for _ in range(50):
             f = self.forms(u)
             r = np.einsum("nji,nj->ni", f.frame[:, :, :2], flat)
-            if np.all(np.abs(r) < 1e-15):
+            # Converged: at round-off, or (finite-difference charts, whose frames are noisy at
+            # ~1e-13) where Newton's steps have stalled at a tiny residual.
+            if np.all(np.abs(r) < 1e-15) or (np.all(np.abs(r) < 1e-10) and np.all(np.abs(du) < 1e-12)):
                 break
             du = np.linalg.solve(f.metric, np.linalg.solve(f.curvature, r[..., None]))[..., 0]
             u = self.domain.wrap(u + du)

@@ -28,11 +28,13 @@ Two kinds of pure-translation quanta for Step 3:
 from __future__ import annotations
 
 import math
+from contextvars import ContextVar
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
-from ..errors import InvalidInputError, NumericalFailure
+from ..errors import InvalidInputError, NumericalFailure, OmplRollingError
 from ..geometry.surface import Surface
 from ..kinematics.rolling import RolledPath, RollingState, roll_polyline
 from ..geometry.development import plane_heading
@@ -61,6 +63,22 @@ def default_neighbourhood(surface) -> float:
 
 class LocalPlanningFailed(NumericalFailure):
     """No local plan: a loop could not be built, a root find failed, or the work bound was hit."""
+
+
+class LocalPlanningAborted(OmplRollingError):
+    """:meth:`LocalLocalPlanner.plan` stopped because its ``should_stop()`` said so (a time
+    limit, an interrupt): there is no plan, not even a partial one. Not a
+    :class:`~ompl_rolling.errors.NumericalFailure`: nothing failed, so nothing is to be retried."""
+
+
+#: The ``should_stop`` of the :meth:`LocalLocalPlanner.plan` running in this thread (None: never).
+_SHOULD_STOP: ContextVar[Callable[[], bool] | None] = ContextVar("local_plan_should_stop", default=None)
+
+
+def _check_stop(where: str) -> None:
+    should_stop = _SHOULD_STOP.get()
+    if should_stop is not None and should_stop():
+        raise LocalPlanningAborted(f"local planning stopped {where}")
 
 
 @dataclass(frozen=True)
@@ -159,8 +177,22 @@ class LocalLocalPlanner:
             raise InvalidInputError("max_maneuvers", self.max_maneuvers, "expected a positive integer")
 
     # -- the three steps ---------------------------------------------------------
-    def plan(self, start: RollingState, goal: RollingState, tolerance: LocalTolerance = LocalTolerance()) -> LocalPlan:
-        """Plan from ``start`` to ``goal``; raises :class:`LocalPlanningFailed` if no plan is found."""
+    def plan(self, start: RollingState, goal: RollingState, tolerance: LocalTolerance = LocalTolerance(), *,
+             should_stop: Callable[[], bool] | None = None) -> LocalPlan:
+        """Plan from ``start`` to ``goal``; raises :class:`LocalPlanningFailed` if no plan is found.
+
+        ``should_stop`` (e.g. a time limit) is polled before every loop is built, before the
+        plan is rolled and after; once it returns True, :class:`LocalPlanningAborted` is raised
+        and no plan is returned. (The roll itself, one compiled call, is not interrupted.)
+        """
+        token = _SHOULD_STOP.set(should_stop)
+        try:
+            return self._plan(start, goal, tolerance)
+        finally:
+            _SHOULD_STOP.reset(token)
+
+    def _plan(self, start: RollingState, goal: RollingState, tolerance: LocalTolerance) -> LocalPlan:
+        _check_stop("before step 1")
         surface = self.surface
         surface.check_in_domain(start.u, "start.u")
         surface.check_in_domain(goal.u, "goal.u")
@@ -205,6 +237,7 @@ class LocalLocalPlanner:
         predicted = RollingState(base.copy(), x, psi)
 
         all_segments = np.concatenate(segments) if segments else np.empty((0, 2))
+        _check_stop("before rolling")
         return self._roll(start, goal, tolerance, all_segments, predicted, maneuvers, steps)
 
     def predicted_count(self, steps: dict) -> int:
@@ -333,6 +366,7 @@ class LocalLocalPlanner:
 
     # -- loops -----------------------------------------------------------------------------
     def _quad_loop(self, base, psi, theta, rho) -> Loop:
+        _check_stop("between maneuvers")  # every loop of Steps 2 and 3 and every root-find trial is built here
         if not rho > 1e-9 * self.surface.size:  # a root find asked for a vanishing loop
             raise LocalPlanningFailed(f"a loop of size {rho:.3g} m is too small to build")
         try:
@@ -366,6 +400,7 @@ class LocalLocalPlanner:
         surface = self.surface
         path = roll_polyline(surface, start, segments if len(segments) else np.zeros((1, 2)),
                              max_step=self.max_step)
+        _check_stop("after rolling")  # the caller would drop the plan uncertified anyway
         final = path.final_state
         errors = {"u": float(np.linalg.norm(surface.point(final.u) - surface.point(goal.u))),
                   "x": float(np.linalg.norm(final.x - goal.x)),

@@ -10,7 +10,10 @@ It is an ``ob.Planner``: hand it to ``og.SimpleSetup.setPlanner`` or to
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,6 +45,12 @@ def make_global_planner(name: str, si):
     if name not in available_global_planners():
         raise InvalidInputError("planner.global", name, f"unknown planner; available: {', '.join(available_global_planners())}")
     return getattr(og, name)(si)
+
+
+def default_global_time(time_limit: float) -> float:
+    """Seconds for each global planning when not set: a fifth of the solve's time limit, at
+    most 10 s (anytime planners such as RRT* use all of it)."""
+    return min(10.0, 0.2 * time_limit)
 
 
 @dataclass(frozen=True)
@@ -123,6 +132,20 @@ class RollingPlanner(ob.Planner):
         self.result = None
 
     def solve(self, ptc):
+        """Plan until the goal is reached, ``ptc`` fires (the time limit) or, in the main
+        thread, Ctrl-C is pressed; the plan so far is ``self.result`` in every case.
+
+        ``ptc`` is polled between local plans, before every retry, between the maneuvers
+        of a local plan, before and after its roll, and ORed into every inner OMPL solve and
+        path simplification; after it fires, what remains is the end of the roll under way
+        and assembling the result (see :meth:`~.setup.RollingSetup.solve`). A first SIGINT
+        stops the planning the same way, reason "interrupted"; a second one aborts it with
+        KeyboardInterrupt (see :class:`_Interrupts`).
+        """
+        with _Interrupts() as interrupts:
+            return self._solve(ptc, interrupts)
+
+    def _solve(self, ptc, interrupts: "_Interrupts"):
         started = time.perf_counter()
         problem, opts = self.problem, self.options
         surface, world = problem.surface, problem.world
@@ -133,44 +156,58 @@ class RollingPlanner(ob.Planner):
         tolerance = LocalTolerance(u=0.1 * problem.position_tolerance, x=0.5 * problem.position_tolerance,
                                    psi=0.5 * problem.orientation_tolerance)
         world.reset_counter()
+
+        def should_stop() -> bool:
+            return interrupts.poll() or ptc()
+
         plans, replans, global_time, reasons = [], 0, 0.0, []
         rejected = {"collision": 0, "bounds": 0, "numerical": 0}
         current = start
         gamma_exact = True
+        ompl_path = _OmplPath(self.si, self.rolling_space.surface)
         while True:
             t0 = time.perf_counter()
-            gamma, exact = self._holonomic_path(current, problem.goal, ptc)
+            gamma, exact = self._holonomic_path(current, problem.goal, ptc, interrupts)
             global_time += time.perf_counter() - t0
             gamma_exact &= exact
             if gamma is None:
-                reasons.append("no holonomic path found")
+                reasons.append("time limit" if should_stop() else "no holonomic path found")
                 break
             outcome = steer_along(surface, world, gamma, current, problem.goal, tolerance, opts.steering,
-                                  should_stop=ptc, goal_reached=problem.reached)
+                                  should_stop=should_stop, goal_reached=problem.reached,
+                                  on_accept=ompl_path.add_plan)
             plans.extend(outcome.plans)
             for k, v in outcome.rejected.items():
                 rejected[k] += v
             current = outcome.reached
-            if outcome.finished or outcome.reason == "time limit" or replans >= opts.max_replans or ptc():
-                reasons.append(outcome.reason)
-                break
             reasons.append(outcome.reason)
+            if outcome.finished or outcome.reason == "time limit":
+                break
+            if should_stop():
+                reasons.append("time limit")
+                break
+            if replans >= opts.max_replans:
+                break
             replans += 1
+        if interrupts.poll():  # what stopped the planning was the interrupt
+            reasons = ["interrupted" if r == "time limit" else r for r in reasons]
 
         stats = {"global_planner": opts.global_planner, "global_time": global_time,
                  "replans": replans, "rejected_local_plans": rejected,
-                 "collision_checks": int(world.checks), "holonomic_path_exact": bool(gamma_exact)}
+                 "collision_checks": int(world.checks), "holonomic_path_exact": bool(gamma_exact),
+                 "interrupted": interrupts.requested}
         self.result = assemble_plan(problem, start, plans, stats, reason="; ".join(r for r in reasons if r),
                                     planning_time=time.perf_counter() - started)
         if not plans:
             return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
-        self._add_ompl_path(pdef)
+        self._add_ompl_path(pdef, ompl_path)
         exact = self.result.status == "exact"
         return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION if exact else ob.PlannerStatus.APPROXIMATE_SOLUTION)
 
     # -- the holonomic path γ ----------------------------------------------------------
-    def _holonomic_path(self, start: RollingState, goal: RollingState, ptc):
-        """γ from start to goal as a list of states (None if the global planner found nothing)."""
+    def _holonomic_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts"):
+        """γ from start to goal as a list of states (None if the global planner found nothing
+        or the time is up)."""
         si = self.si
         inner = make_global_planner(self.options.global_planner, si)
         pdef = ob.ProblemDefinition(si)
@@ -180,14 +217,18 @@ class RollingPlanner(ob.Planner):
         pdef.setStartAndGoalStates(s, g, 1e-9)
         inner.setProblemDefinition(pdef)
         inner.setup()
+        # The solve's own limit (the remaining time) and Ctrl-C bound everything done in OMPL.
+        stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
         inner_ptc = ob.plannerOrTerminationCondition(
-            ptc, ob.timedPlannerTerminationCondition(self.options.global_time or 1.0))
-        inner.solve(inner_ptc)
-        if not pdef.hasSolution():
+            stop, ob.timedPlannerTerminationCondition(self.options.global_time or 1.0))
+        with interrupts.inside_ompl():
+            inner.solve(inner_ptc)
+        if stop() or not pdef.hasSolution():
             return None, False
         exact = bool(pdef.hasExactSolution())
         path = og.PathGeometric(pdef.getSolutionPath())  # a copy: the solution's states dangle later
-        og.PathSimplifier(si).simplifyMax(path)
+        with interrupts.inside_ompl():
+            og.PathSimplifier(si).simplify(path, stop)  # simplifyMax, unless time runs out
         n = max(2, int(math.ceil(path.length() / self.options.gamma_spacing)) + 1)
         path.interpolate(n)
         gamma = [RollingSpace.read(state) for state in path.getStates()]
@@ -199,14 +240,143 @@ class RollingPlanner(ob.Planner):
             gamma.append(goal)
         return gamma, exact
 
-    def _add_ompl_path(self, pdef) -> None:
+    def _add_ompl_path(self, pdef, ompl_path: "_OmplPath | None" = None) -> None:
+        """Add the plan's samples to ``pdef`` as an OMPL path: ``ompl_path`` if it was built up
+        with the plan, else converted now."""
         si = self.si
-        path = og.PathGeometric(si)
-        state = si.allocState()
         plan = self.result
-        for u, x, psi in zip(plan.u, plan.x, plan.psi):
-            self.rolling_space.write(state, RollingState(u, x, psi))
-            path.append(state)  # appends a copy
+        if ompl_path is None or ompl_path.samples != len(plan.s):
+            ompl_path = _OmplPath(si, self.rolling_space.surface)
+            ompl_path.add(plan.u, plan.x, plan.psi)
         goal = si.allocState()
         self.rolling_space.write(goal, self.problem.goal)
-        pdef.addSolutionPath(path, plan.status != "exact", float(si.distance(state, goal)), self.getName())
+        pdef.addSolutionPath(ompl_path.path, plan.status != "exact", float(si.distance(ompl_path.state, goal)),
+                             self.getName())
+
+
+class _OmplPath:
+    """The plan's samples as an OMPL path, built up as local plans are accepted (steer_along's
+    ``on_accept``), so that the conversion, about a microsecond a sample, is done while
+    planning and not after the time limit."""
+
+    def __init__(self, si, surface):
+        self.surface = surface
+        self.path = og.PathGeometric(si)
+        self.state = si.allocState()  # the last sample added
+        self.samples = 0
+
+    def add_plan(self, plan) -> None:
+        """Append a local plan's samples; each plan starts where the previous one ended, and
+        its repeated first sample is dropped (as :func:`.result.assemble_plan` does)."""
+        first = 0 if self.samples == 0 else 1
+        self.add(plan.path.u[first:], plan.path.x[first:], plan.path.psi[first:])
+
+    def add(self, u, x, psi) -> None:
+        # What RollingSpace.write does, for all samples at once (ten times faster than calling
+        # it per sample). Plain columns of floats, not rows: a list per sample would set off
+        # the garbage collector, which is slow in a heap the size numba leaves.
+        u = self.surface.domain.wrap(u)
+        psi = np.asarray(psi, dtype=float)
+        psi = psi - 2 * math.pi * np.round(psi / (2 * math.pi))  # math.remainder(ψ, 2π)
+        columns = [c.tolist() for c in (u[:, 0], u[:, 1], np.asarray(x)[:, 0], np.asarray(x)[:, 1], psi)]
+        state, path = self.state, self.path
+        chart, plane, angle = state[0], state[1], state[2]
+        for u1, u2, x1, x2, a in zip(*columns):
+            chart[0], chart[1] = u1, u2
+            plane[0], plane[1] = x1, x2
+            angle.value = a
+            path.append(state)  # appends a copy
+        self.samples += len(columns[0])
+
+
+class _Interrupts:
+    """Ctrl-C (SIGINT) during :meth:`RollingPlanner.solve`, in the main thread.
+
+    How a KeyboardInterrupt behaves in the bindings (OMPL 2.0.1, nanobind): raised inside a
+    Python callback called from C++ (the validity checker during the inner solve), it
+    unwinds through single-threaded planners (RRT*, RRTConnect, RRT) and out of
+    ``solve``, and the process stays usable; inside PRM and PRM*, whose solve runs a second
+    thread, the unwinding ends in ``std::terminate`` (the process aborts with a core dump).
+    So for the duration of the solve, a handler replaces the previous one:
+
+    - The first SIGINT raises nothing. ``requested`` turns True (polled with the time limit
+      by the steering and between maneuvers by the local planner) and ``stop``, ORed into
+      every inner OMPL solve and simplification, is terminated (a plain C++ condition: a
+      Python-callable ``PlannerTerminationCondition`` deadlocks PRM). The solve returns the
+      best plan so far, approximate, reason "interrupted", within about the same margin as
+      at the time limit.
+    - A second SIGINT aborts hard: the previous handler is called (by default it raises
+      KeyboardInterrupt; with SIG_DFL the process dies of SIGINT), not from the signal
+      handler but at the next :meth:`poll` (every ``should_stop``, the end of every inner
+      OMPL call, which returns at once since ``stop`` has fired). So the KeyboardInterrupt
+      never unwinds through OMPL's threads, nor surfaces from inside a numba dispatch as a
+      ``SystemError`` (which a handler raising at any bytecode does).
+
+    The previous handler is restored when the solve ends. Nothing is installed outside the
+    main thread (``ompl.tools.Benchmark`` solves in a thread of its own), nor when SIGINT is
+    ignored or not handled by Python.
+    """
+
+    def __init__(self):
+        self.stop = ob.plannerNonTerminatingCondition()
+        self.count = 0
+        self._previous = None
+        self._installed = False
+        self._in_ompl = 0
+        self._hard = False
+
+    @property
+    def requested(self) -> bool:
+        return self.count > 0
+
+    def poll(self) -> bool:
+        """Whether a stop was requested; a hard abort asked for (a second SIGINT) is done here."""
+        if self._hard and not self._in_ompl:
+            self._hard = False
+            self._abort()
+        return self.count > 0
+
+    def __enter__(self) -> "_Interrupts":
+        if threading.current_thread() is threading.main_thread():
+            try:
+                previous = signal.getsignal(signal.SIGINT)
+                if previous not in (None, signal.SIG_IGN):
+                    signal.signal(signal.SIGINT, self._handle)
+                    self._previous, self._installed = previous, True
+            except ValueError:  # not the main interpreter
+                pass
+        return self
+
+    def __exit__(self, exc_type, *exc) -> bool:
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)
+            self._installed = False
+        if self._hard and exc_type is None:  # a second SIGINT after the last poll is not lost
+            self._hard = False
+            self._abort()
+        return False
+
+    @contextmanager
+    def inside_ompl(self):
+        """Around calls into OMPL that call back into Python: a hard abort waits until they return."""
+        self._in_ompl += 1
+        try:
+            yield
+        finally:
+            self._in_ompl -= 1
+        self.poll()
+
+    def _handle(self, signum, frame) -> None:
+        self.count += 1
+        self.stop.terminate()
+        if self.count > 1:
+            self._hard = True  # done at the next poll()
+
+    def _abort(self) -> None:
+        previous = self._previous
+        if callable(previous):
+            previous(signal.SIGINT, None)  # default_int_handler raises KeyboardInterrupt
+        elif previous == signal.SIG_DFL:
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
+            self._installed = False
+            signal.raise_signal(signal.SIGINT)

@@ -77,11 +77,12 @@ class RollingSpace:
                             float(state[2].value))
 
     def write(self, state, p: RollingState) -> None:
-        """Set an OMPL state from (u, x, ψ); u wrapped into the chart domain, ψ into (-π, π]."""
+        """Set an OMPL state from (u, x, ψ); u wrapped into the chart domain, ψ into [-π, π)."""
         u = self.surface.domain.wrap(p.u)
         state[0][0], state[0][1] = float(u[0]), float(u[1])
         state[1][0], state[1][1] = float(p.x[0]), float(p.x[1])
-        state[2].value = math.remainder(p.psi, 2 * math.pi)
+        psi = math.remainder(p.psi, 2 * math.pi)
+        state[2].value = psi - 2 * math.pi if psi >= math.pi else psi  # OMPL's SO(2) is [-π, π)
 
 
 class RollingValidityChecker(ob.StateValidityChecker):

@@ -23,6 +23,11 @@ from ..geometry.surface import Surface
 from ..kinematics.rolling import RollingState, dense_sample_spacing
 from ..trajectory import MAX_CONTACT_STEP
 from ..local.planner import LocalLocalPlanner, LocalPlan, LocalTolerance
+from ..local.planner import LocalPlanningAborted
+
+
+#: Local planners steer_along can use: the paper's, or the continuation baseline (issue #5).
+LOCAL_METHODS = ("local-local", "continuation")
 
 
 @dataclass(frozen=True)
@@ -45,6 +50,8 @@ class SteeringOptions:
         top of being certified collision-free (0: none).
     max_step : sample spacing of the rolled motions (m); default dense, and at most the
         trajectory format's 1 mm.
+    local_method : ``"local-local"`` (the paper's Steps 1–3) or ``"continuation"`` (the
+        Newton baseline :class:`~ompl_rolling.baselines.continuation.ContinuationPlanner`).
     """
 
     neighbourhood: float
@@ -57,10 +64,13 @@ class SteeringOptions:
     loop_shrink_factor: float = 0.7
     keep_clear: float = 0.0
     max_step: float | None = None
+    local_method: str = "local-local"
 
     def __post_init__(self):
         if not (math.isfinite(self.neighbourhood) and self.neighbourhood > 0):
             raise InvalidInputError("planner.local.neighbourhood", self.neighbourhood, "expected a positive length")
+        if self.local_method not in LOCAL_METHODS:
+            raise InvalidInputError("planner.local.method", self.local_method, f"expected one of {LOCAL_METHODS}")
 
 
 @dataclass
@@ -78,7 +88,8 @@ class SteeringOutcome:
 def steer_along(surface: Surface, world, gamma: list[RollingState], start: RollingState, goal: RollingState,
                 tolerance: LocalTolerance, options: SteeringOptions,
                 should_stop: Callable[[], bool] = lambda: False,
-                goal_reached: Callable[[RollingState], bool] | None = None) -> SteeringOutcome:
+                goal_reached: Callable[[RollingState], bool] | None = None,
+                on_accept: Callable[[LocalPlan], None] | None = None) -> SteeringOutcome:
     """Follow ``gamma`` (states from near ``start`` to ``goal``) with certified local plans.
 
     The last sub-goal is ``goal`` itself, planned with ``tolerance``. Stops when the
@@ -86,6 +97,16 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
     when ``should_stop()`` says so (the time limit), or when no sub-goal can be
     reached even with the smallest steps and loops (``finished`` False, ``reason`` says
     why; the caller may replan γ from ``reached``).
+
+    ``should_stop`` is polled before every local plan and every retry, inside the local
+    planner between maneuvers, and before a rolled plan is certified; when it fires the
+    plan under way is dropped (a local plan is only ever accepted whole and certified)
+    and ``reason`` is ``"time limit"``. Numerical failures of a local plan (a geodesic or a
+    root find that does not converge, a quadrilateral past its range, a singular system)
+    reject that plan, are counted in ``rejected["numerical"]`` and are retried like
+    collisions, with a nearer sub-goal or smaller loops.
+
+    ``on_accept(plan)`` is called with every local plan accepted, as it is accepted.
     """
     outcome = SteeringOutcome(reached=start)
     max_step = options.max_step or min(dense_sample_spacing(surface), MAX_CONTACT_STEP)
@@ -107,18 +128,31 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
             return outcome
         j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * options.reach_psi)
         target = goal if j == len(gamma) - 1 else gamma[j]
-        planner = LocalLocalPlanner(surface, neighbourhood=neighbourhood, mode=options.mode,
-                                    quanta=options.quanta, max_step=max_step,
-                                    orientation=turns * math.pi / 2)
+        if options.local_method == "continuation":  # the baseline of issue #5
+            from ..baselines.continuation import ContinuationPlanner
+            planner = ContinuationPlanner(surface, neighbourhood=neighbourhood, max_step=max_step,
+                                          orientation=turns * math.pi / 2)
+        else:
+            planner = LocalLocalPlanner(surface, neighbourhood=neighbourhood, mode=options.mode,
+                                        quanta=options.quanta, max_step=max_step,
+                                        orientation=turns * math.pi / 2)
         failure = None
         try:
-            plan = planner.plan(p, target, tolerance)
-        except NumericalFailure as exc:
-            failure, kind = str(exc), "numerical"
+            plan = planner.plan(p, target, tolerance, should_stop=should_stop)
+        except LocalPlanningAborted:  # stopped between maneuvers: nothing of it is kept
+            outcome.reason = "time limit"
+            return outcome
+        except (NumericalFailure, ArithmeticError, np.linalg.LinAlgError) as exc:
+            failure, kind = str(exc) or type(exc).__name__, "numerical"
         else:
+            if should_stop():  # rolled but not certified: dropped rather than certified late
+                outcome.reason = "time limit"
+                return outcome
             failure, kind = _certify(world, plan, options.keep_clear)
         if failure is None:
             outcome.plans.append(plan)
+            if on_accept is not None:
+                on_accept(plan)
             outcome.reached = plan.final
             outcome.gamma_index = i = j
             scale = min(1.0, 1.5 * scale)

@@ -6,13 +6,14 @@ support function. That independence is the point: these modules test the
 contact-equation code of :mod:`ompl_rolling.geometry` and
 :mod:`ompl_rolling.kinematics`.
 
-- :mod:`.bodies`: convex bodies given by their support function.
+- :mod:`.bodies`: convex bodies given by their support function (closed form for ellipsoids;
+  from the chart's point map alone for parametric surfaces).
 - :mod:`.rigid_body`: a reference roller integrating ``(R, t)`` directly.
 - :mod:`.verifier`: the checks of ROLLING_MATH §7 (with its own SO(3) helpers,
   kept private so that nothing here shares code with the package's pose module).
 """
 
-from .bodies import ConvexBody, EllipsoidBody, SphereBody, body_of
+from .bodies import ChartBody, ConvexBody, EllipsoidBody, SphereBody, body_of
 from .rigid_body import RigidRollResult, nearest_rotation, roll_rigid_body, rolling_angular_velocity
 from .verifier import (
     Check,
@@ -24,6 +25,7 @@ from .verifier import (
 )
 
 __all__ = [
+    "ChartBody",
     "Check",
     "ConvexBody",
     "EllipsoidBody",

@@ -39,11 +39,24 @@ def _plain(value):
     return value.tolist() if isinstance(value, np.ndarray) else value
 
 
+#: What :func:`_as_float` returns for a number too large for a float (an integer of
+#: 400 digits): finite, and beyond :data:`LIMIT`.
+_TOO_LARGE = float(2 * LIMIT)
+
+
+def _as_float(value: numbers.Real) -> float:
+    """``float(value)``, or :data:`_TOO_LARGE` when it overflows (a huge ``int`` or ``Fraction``)."""
+    try:
+        return float(value)
+    except OverflowError:
+        return _TOO_LARGE
+
+
 def real(field_name: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
     """A finite real number (bools rejected: YAML turns ``yes`` into True)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidInputError(field_name, _plain(value), "expected a number")
-    v = float(value)
+    v = _as_float(value)
     if not math.isfinite(v):
         raise InvalidInputError(field_name, value, "expected a finite number")
     if abs(v) > LIMIT:
@@ -63,13 +76,13 @@ def vector(field_name: str, value, n: int, *, positive: bool = False) -> tuple[f
         raise InvalidInputError(field_name, _plain(value), f"expected a list of {n} numbers")
     out = []
     for v in value:
-        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(f := _as_float(v)):
             raise InvalidInputError(field_name, list(value), f"expected a list of {n} finite numbers")
-        if abs(float(v)) > LIMIT:
+        if abs(f) > LIMIT:
             raise InvalidInputError(field_name, list(value), f"expected magnitudes of at most {LIMIT:g}")
-        if positive and not float(v) > 0:
+        if positive and not f > 0:
             raise InvalidInputError(field_name, list(value), f"expected {n} positive numbers")
-        out.append(float(v))
+        out.append(f)
     return tuple(out)
 
 

@@ -1,0 +1,6 @@
+# Bounds with lo = hi: an empty interval.
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [0.0, 0.0]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

@@ -1,0 +1,8 @@
+# Missing required field: a half-space (ceiling) without its offset.
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+  obstacles:
+    - {type: halfspace, normal: [0, 0, 1]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

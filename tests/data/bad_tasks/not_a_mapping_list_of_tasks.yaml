@@ -1,0 +1,6 @@
+# Not a mapping: a list holding a task (one task per file).
+- object: {shape: sphere, radius: 0.1}
+  workspace:
+    bounds: {x: [-1, 1], y: [-1, 1]}
+  start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+  goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

@@ -1,0 +1,2 @@
+# Not a mapping: the whole document is one string.
+just some text

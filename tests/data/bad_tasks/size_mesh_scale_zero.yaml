@@ -1,0 +1,8 @@
+# Size not positive: a mesh scaled by 0 (checked before the file is read).
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+  obstacles:
+    - {type: mesh, file: rock.stl, position: [0.5, 0.5, 0.0], scale: 0}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

@@ -1,0 +1,6 @@
+# Size not positive: a sphere of radius 0.
+object: {shape: sphere, radius: 0}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

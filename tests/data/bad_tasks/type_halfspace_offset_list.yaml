@@ -1,0 +1,8 @@
+# Wrong type: a half-space offset given as a list.
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+  obstacles:
+    - {type: halfspace, normal: [0, 0, 1], offset: [0.5]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

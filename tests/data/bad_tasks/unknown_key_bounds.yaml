@@ -1,0 +1,6 @@
+# Unknown key in workspace.bounds: upper-case "X".
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {X: [-1, 1], x: [-1, 1], y: [-1, 1]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

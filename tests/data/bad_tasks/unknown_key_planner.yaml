@@ -1,0 +1,7 @@
+# Unknown key in planner: "timeout" for "time".
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}
+planner: {global: RRTConnect, timeout: 5.0}

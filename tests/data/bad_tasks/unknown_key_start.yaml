@@ -1,0 +1,6 @@
+# Unknown key in start: "quaternion" beside orientation and contact.
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0], quaternion: [0, 0, 0, 1]}
+goal: {orientation: [0, 0, 0, 1], contact: [0.3, 0.0]}

@@ -1,0 +1,113 @@
+"""Cross-process determinism of ``ompl-rolling plan``: the same task and seed in two fresh
+processes give the same trajectory file, byte for byte but for the timing fields.
+
+(tests/test_examples_and_cli.py runs the CLI in-process only, once per task: nothing there
+compares runs.) Two processes start together (each spends ~12 s compiling the kernels): one
+plans with the task's own seed, the other with the same seed given by ``--seed``, then with
+another seed.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: A ball in free space; the goal 0.3 m away and turned by 1 rad about the vertical.
+TASK = """\
+object: {shape: sphere, radius: 0.1}
+workspace:
+  bounds: {x: [-1, 1], y: [-1, 1]}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0.4794255, 0.8775826], contact: [0.3, 0.0]}
+planner: {global: RRTConnect, seed: 5, time: 20}
+"""
+
+#: Wall-clock measurements: the only fields allowed to differ between runs.
+TIMING_FIELDS = ("planning_time", "global_time")
+
+
+def without_timing(document: dict) -> dict:
+    stats = dict(document["stats"])
+    for key in TIMING_FIELDS:
+        assert isinstance(stats.pop(key), float)
+    return {**document, "stats": stats}
+
+
+def without_timing_bytes(raw: bytes) -> tuple[bytes, int]:
+    """The file's bytes with the values of the timing fields blanked, and how many were."""
+    pattern = rb'"(' + b"|".join(k.encode() for k in TIMING_FIELDS) + rb')":[-+0-9.eE]+'
+    return re.subn(pattern, rb'"\1":0', raw)
+
+
+#: The second process plans twice, seed 5 then seed 6: one compilation for two plans, and the
+#: second plan shows that re-seeding in a process that has planned before works.
+TWICE = """
+import sys
+from ompl_rolling.cli import main
+task, first, second = sys.argv[1:]
+sys.exit(main(["plan", task, "--out", first, "--seed", "5", "--json"])
+         or main(["plan", task, "--out", second, "--seed", "6", "--json"]))
+"""
+
+
+def test_same_seed_same_trajectory_in_separate_processes(tmp_path):
+    task = tmp_path / "task.yaml"
+    task.write_text(TASK)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    runs = ["task seed", "--seed 5", "--seed 6"]
+    out = {name: tmp_path / f"{i}.json" for i, name in enumerate(runs)}
+    commands = {"A": [sys.executable, "-m", "ompl_rolling.cli", "plan", str(task), "--out", str(out["task seed"]),
+                      "--json"],
+                "B": [sys.executable, "-c", TWICE, str(task), str(out["--seed 5"]), str(out["--seed 6"])]}
+    children = {name: subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                       cwd=tmp_path, env=env)
+                for name, command in commands.items()}
+    results = {}
+    try:
+        for name, child in children.items():
+            stdout, stderr = child.communicate(timeout=300)
+            results[name] = (child.returncode, stdout, stderr)
+    finally:
+        for child in children.values():
+            if child.poll() is None:
+                child.kill()
+                child.communicate()
+    for name, (code, stdout, stderr) in results.items():
+        assert code == 0, (name, stderr[-3000:])
+        assert "Traceback" not in stderr, (name, stderr[-3000:])
+    lines = results["A"][1].strip().splitlines()[-1:] + results["B"][1].strip().splitlines()[-2:]
+    summaries = {name: json.loads(line) for name, line in zip(runs, lines)}
+    raw = {name: (tmp_path / f"{i}.json").read_bytes() for i, name in enumerate(runs)}
+    docs = {name: json.loads(data) for name, data in raw.items()}
+
+    a, b = docs["task seed"], docs["--seed 5"]
+    assert a["status"] == "exact" and a["final_error"]["position"] <= 1e-3
+    assert len(a["samples"]) > 100 and len(a["segments"]) > 0
+    # The same seed (from the task, or from --seed): identical but for the timing fields...
+    assert a["samples"] == b["samples"]
+    assert a["segments"] == b["segments"]
+    assert without_timing(a) == without_timing(b)
+    for key in ("maneuvers", "predicted_maneuvers", "local_plans", "collision_checks", "replans", "rolled_length"):
+        assert a["stats"][key] == b["stats"][key], key
+    # ... byte for byte.
+    (a_bytes, a_count), (b_bytes, b_count) = without_timing_bytes(raw["task seed"]), without_timing_bytes(raw["--seed 5"])
+    assert a_bytes == b_bytes and a_count == b_count == len(TIMING_FIELDS)
+    for summary in (summaries["task seed"], summaries["--seed 5"]):
+        summary.pop("planning_time")
+        summary.pop("out"), summary.pop("figure")
+    assert summaries["task seed"] == summaries["--seed 5"]
+
+    # Another seed plans too. In free space RRTConnect joins start and goal directly, so the
+    # holonomic path γ, and with it the trajectory, may well be the same for every seed: not
+    # asserted either way; what matters is that it is a valid exact plan to the same goal.
+    c = docs["--seed 6"]
+    assert c["status"] == "exact" and c["final_error"]["position"] <= 1e-3
+    assert c["samples"][0] == a["samples"][0]
+    assert c["samples"][-1]["contact"] == a["samples"][-1]["contact"] or \
+        max(abs(p - q) for p, q in zip(c["samples"][-1]["contact"], [0.3, 0.0])) <= 1e-3

@@ -1,0 +1,280 @@
+"""Faults during planning (issue #7): the time limit, Ctrl-C, bad command-line values and
+numerical failures of local plans."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from ompl_rolling.cli import main as cli_main
+from ompl_rolling.errors import GeodesicNotFound, InvalidInputError
+from ompl_rolling.local.quadrilateral import QuadrilateralError
+from ompl_rolling.planning import RollingSetup
+from ompl_rolling.planning.planner import _Interrupts
+from ompl_rolling.task import load_task
+
+ROOT = Path(__file__).resolve().parents[1]
+CORRIDOR = ROOT / "configs" / "corridor.yaml"
+TIME_LIMIT = 3.0
+MARGIN = max(0.5, 0.05 * TIME_LIMIT)  # what planning may take after its time limit
+GOAL_CHECKS = {"goal_position", "goal_orientation"}
+SMALL_LOOPS = 0.03  # m, the neighbourhood of the local plans
+
+
+@pytest.fixture(scope="module")
+def corridor():
+    """The paper's corridor with small loops (a neighbourhood of 3 cm): the first local plans
+    come at once (about 0.1 s each), the goal takes about 7 s (idle machine): more than the limits here."""
+    task = load_task(CORRIDOR)
+    setup = RollingSetup.from_task(task)  # compiles the kernels: not charged to any time limit
+    setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
+    return task, setup
+
+
+def failed_checks(task, plan) -> set:
+    R, t = plan.poses()
+    return {c.name for c in task.verify(R, t, plan.x).checks if not c.passed}
+
+
+def check_partial(task, plan):
+    """A partial plan: whole local plans, verified from first principles but for the goal."""
+    assert plan.status == "approximate"
+    assert plan.stats["local_plans"] >= 1 and len(plan.s) > 1
+    assert plan.final_error["position"] > task.tolerance.position
+    failed = failed_checks(task, plan)
+    assert failed and failed <= GOAL_CHECKS, failed
+
+
+def test_the_time_limit_stops_planning_within_its_margin(corridor):
+    task, setup = corridor
+    started = time.perf_counter()
+    plan = setup.solve(time=TIME_LIMIT, seed=1)
+    wall = time.perf_counter() - started
+    assert TIME_LIMIT - 0.05 <= plan.stats["planning_time"] <= TIME_LIMIT + MARGIN, plan.stats["planning_time"]
+    assert wall <= TIME_LIMIT + MARGIN, wall
+    assert "time limit" in plan.reason and not plan.stats["interrupted"]
+    check_partial(task, plan)
+    # The OMPL solution path, built up while planning, holds every sample.
+    ss = setup.simple_setup
+    assert ss.haveSolutionPath() and not ss.haveExactSolutionPath()
+    path = ss.getSolutionPath()
+    assert path.getStateCount() == len(plan.s)
+    for i in (0, len(plan.s) // 2, len(plan.s) - 1):
+        state = path.getState(i)
+        assert [state[1][0], state[1][1]] == pytest.approx(plan.x[i].tolist(), abs=1e-12)
+        assert math.remainder(state[2].value - plan.psi[i], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+    # An unset global planning time is a fifth of each solve's own limit, not of the first one's.
+    assert setup.options.global_time is None
+
+
+def test_the_global_planner_gets_no_more_than_the_remaining_time(corridor):
+    task, setup = corridor
+    setup.set_planner("RRTstar", neighbourhood=SMALL_LOOPS, global_time=30.0)  # anytime: it would use all 30 s
+    try:
+        started = time.perf_counter()
+        plan = setup.solve(time=1.0, seed=1)
+        wall = time.perf_counter() - started
+    finally:
+        setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
+    assert wall <= 1.0 + MARGIN, wall
+    assert plan.reason == "time limit" and plan.stats["local_plans"] == 0
+
+
+def test_bad_solve_arguments_are_named(corridor):
+    _, setup = corridor
+    for kwargs, field in (({"time": math.nan}, "planner.time"), ({"time": 1.0, "seed": -1}, "planner.seed"),
+                          ({"time": 1.0, "seed": 1.5}, "planner.seed")):
+        with pytest.raises(InvalidInputError, match=field):
+            setup.solve(**kwargs)
+
+
+def sigint_after(delay: float, count: int = 1) -> threading.Timer:
+    def send():
+        for _ in range(count):
+            os.kill(os.getpid(), signal.SIGINT)
+    timer = threading.Timer(delay, send)
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_stops_planning_and_returns_the_plan_so_far(corridor):
+    task, setup = corridor
+    previous = signal.getsignal(signal.SIGINT)
+    timer = sigint_after(1.0)
+    started = time.perf_counter()
+    try:
+        plan = setup.solve(time=60.0, seed=1)
+    finally:
+        timer.cancel()
+    wall = time.perf_counter() - started
+    assert wall < 1.0 + MARGIN, wall
+    assert plan.stats["interrupted"] and plan.reason.endswith("interrupted") and "time limit" not in plan.reason
+    check_partial(task, plan)
+    assert signal.getsignal(signal.SIGINT) is previous  # the handler is only installed while solving
+
+
+def test_ctrl_c_inside_a_threaded_global_planner(corridor):
+    """PRM* solves in two threads: a KeyboardInterrupt raised in its validity checks would end
+    in std::terminate (the process aborts); the first Ctrl-C must stop it cleanly."""
+    task, setup = corridor
+    setup.set_planner("PRMstar", neighbourhood=SMALL_LOOPS, global_time=20.0)
+    timer = sigint_after(1.0)
+    started = time.perf_counter()
+    try:
+        plan = setup.solve(time=60.0, seed=1)
+    finally:
+        timer.cancel()
+        setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
+    assert time.perf_counter() - started < 1.0 + MARGIN
+    assert plan.status == "approximate" and plan.reason == "interrupted"
+    assert plan.stats["local_plans"] == 0 and len(plan.s) == 1  # stopped in the global planning
+
+
+def test_a_second_ctrl_c_aborts_hard_but_never_inside_ompl():
+    """The second SIGINT raises KeyboardInterrupt, but only where the planner polls: never in
+    the signal handler (which may run inside a validity check called by OMPL, or inside a
+    numba dispatch, where a KeyboardInterrupt turns into a SystemError)."""
+    previous = signal.getsignal(signal.SIGINT)
+    with _Interrupts() as interrupts:
+        signal.raise_signal(signal.SIGINT)  # the first: a request, nothing raised
+        assert interrupts.requested and interrupts.stop() and interrupts.poll()
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts.inside_ompl():
+                signal.raise_signal(signal.SIGINT)  # the second, "inside OMPL": deferred ...
+                assert interrupts.poll()  # ... even past a poll ...
+                reached = True
+        assert reached  # ... to the end of the OMPL call
+        signal.raise_signal(signal.SIGINT)  # a third, in Python code: at the next poll
+        with pytest.raises(KeyboardInterrupt):
+            interrupts.poll()
+    assert signal.getsignal(signal.SIGINT) is previous
+    with pytest.raises(KeyboardInterrupt):  # one after the last poll is not lost either
+        with _Interrupts():
+            signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)
+    assert signal.getsignal(signal.SIGINT) is previous
+
+
+#: 15 cm down the corridor, ending tilted by 0.3 rad about y (so the contact moves on the body).
+SHORT_CORRIDOR = CORRIDOR.read_text().replace(
+    "goal: {orientation: [0, 0, 0.7071068, 0.7071068], contact: [1.0, 0.0]}",
+    "goal: {orientation: [0, 0.1494381, 0, 0.9887711], contact: [0.15, 0.0]}").replace(
+    "global: RRTstar, time: 120.0", "global: RRTConnect, time: 60.0")
+
+
+def test_numerical_failures_shrink_the_step_and_are_counted(tmp_path, capsys, monkeypatch, corridor):
+    """A geodesic that does not converge (Step 1) and a quadrilateral past its range (Steps 2, 3),
+    once each: both local plans are rejected, counted, and replaced by verified ones."""
+    import ompl_rolling.local.planner as local
+
+    task_file = tmp_path / "short.yaml"
+    task_file.write_text(SHORT_CORRIDOR)
+    injected = []
+
+    def steering() -> bool:  # inside a local plan of the steering, not the setup's warm-up
+        return local._SHOULD_STOP.get() is not None
+
+    def failing(name, original, error):
+        def wrapper(*args, **kwargs):
+            if steering() and name not in injected:
+                injected.append(name)
+                raise error(*args)
+            return original(*args, **kwargs)
+        monkeypatch.setattr(local, name, wrapper)
+
+    failing("log_map", local.log_map, lambda *a: GeodesicNotFound("the shooting did not converge (injected)"))
+    failing("geodesic_quadrilateral", local.geodesic_quadrilateral,
+            lambda surface, base, psi, theta, rho: QuadrilateralError(base, theta, rho, "past its range (injected)"))
+    out = tmp_path / "traj.json"
+    assert cli_main(["plan", str(task_file), "--out", str(out), "--json"]) == 0
+    assert sorted(injected) == ["geodesic_quadrilateral", "log_map"]
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["status"] == "exact" and summary["rejected_local_plans"]["numerical"] == 2, summary
+    doc = json.loads(out.read_text())
+    assert doc["stats"]["rejected_local_plans"]["numerical"] == 2 and doc["reason"] == ""
+    assert cli_main(["verify", str(out), "--task", str(task_file), "--quiet"]) == 0
+
+
+def test_ctrl_c_on_the_command_line_writes_the_best_trajectory(tmp_path):
+    out = tmp_path / "traj.json"
+    process = subprocess.Popen([sys.executable, "-m", "ompl_rolling.cli", "plan", str(CORRIDOR), "--out", str(out),
+                                "--time", "120"], cwd=ROOT, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                               env={**os.environ, "PYTHONPATH": str(ROOT)})
+    lines, planning = [], threading.Event()
+
+    def read_stderr():
+        for line in process.stderr:
+            lines.append(line)
+            if line.startswith("planning "):
+                planning.set()
+    reader = threading.Thread(target=read_stderr, daemon=True)
+    reader.start()
+    try:
+        assert planning.wait(timeout=240), "".join(lines)  # after the setup (its compilation) is done
+        time.sleep(3.0)
+        process.send_signal(signal.SIGINT)
+        sent = time.perf_counter()
+        process.wait(timeout=60)
+        took = time.perf_counter() - sent
+        reader.join(timeout=10)
+        stdout, stderr = process.stdout.read(), "".join(lines)
+    finally:
+        process.kill()
+    assert process.returncode == 3, stderr
+    assert took < 5.0, took
+    assert "Traceback" not in stderr, stderr
+    assert "(interrupted)" in stdout, stdout
+    doc = json.loads(out.read_text())
+    assert doc["format"] == "ompl_rolling/trajectory-1" and doc["status"] == "approximate"
+    assert doc["reason"] == "interrupted" and doc["stats"]["interrupted"] is True
+    assert len(doc["samples"]) >= 1 and doc["samples"][0]["contact"] == pytest.approx([0.0, 0.0], abs=1e-9)
+    assert not list(tmp_path.glob("*.tmp*")), "temporary files left behind"
+
+
+# A subprocess that runs the CLI, then reports how many numba kernels got compiled.
+CLI_AND_COMPILED = """
+import gc, sys
+from ompl_rolling.cli import main
+code = main(sys.argv[1:])
+from numba.core.registry import CPUDispatcher
+print("compiled", sum(1 for d in gc.get_objects() if isinstance(d, CPUDispatcher) and d.signatures))
+sys.exit(code)
+"""
+
+
+@pytest.fixture(scope="module")
+def import_time():
+    """Seconds to start Python and import what the CLI imports before it checks its input."""
+    started = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import ompl_rolling.cli, ompl_rolling.planning, ompl_rolling.task"],
+                   cwd=ROOT, check=True, capture_output=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    return time.perf_counter() - started
+
+
+@pytest.mark.parametrize("extra, field", [(["--time", "nan"], "--time"), (["--time", "-1"], "--time"),
+                                          (["--time", "inf"], "--time"), (["--seed", "-1"], "--seed"),
+                                          ([], "planner.global")])
+def test_bad_command_line_values_fail_before_any_compilation(tmp_path, import_time, extra, field):
+    task_file = CORRIDOR
+    if field == "planner.global":
+        task_file = tmp_path / "bad_planner.yaml"
+        task_file.write_text(CORRIDOR.read_text().replace("global: RRTstar", "global: RRTstarr"))
+    out = tmp_path / "traj.json"
+    started = time.perf_counter()
+    result = subprocess.run([sys.executable, "-c", CLI_AND_COMPILED, "plan", str(task_file), "--out", str(out), *extra],
+                            cwd=ROOT, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    wall = time.perf_counter() - started
+    assert result.returncode == 2, result.stderr
+    lines = [line for line in result.stderr.splitlines() if "leaked" not in line and "nanobind" not in line]
+    assert len(lines) == 1 and field in lines[0] and "Traceback" not in result.stderr, result.stderr
+    assert (extra[1] if extra else "RRTstarr") in lines[0]
+    assert result.stdout.strip() == "compiled 0"  # failed before numba compiled anything
+    assert wall < max(3.0, import_time + 1.5), (wall, import_time)
+    assert not out.exists()
