@@ -18,10 +18,13 @@ demo: $(STAMP)
 	$(PY) examples/corridor.py --out out/corridor
 	$(VENV)/bin/ompl-rolling verify out/corridor/trajectory.json --task configs/corridor.yaml
 
+# Speed and accuracy of the geometry, the local planner and planning; then the planner
+# comparison on configs/bench (report: benchmarks/results/comparison/report.md; ~25 min on 2 cores).
 bench: $(STAMP)
 	$(PY) benchmarks/bench_geometry.py --out benchmarks/results/geometry.json
 	$(PY) benchmarks/bench_local.py --out benchmarks/results/local.json
 	$(PY) benchmarks/bench_planning.py --out benchmarks/results/planning.json
+	$(VENV)/bin/ompl-rolling bench configs/bench --runs 2 --jobs 2 --out benchmarks/results/comparison
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

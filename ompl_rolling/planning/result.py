@@ -47,6 +47,34 @@ class RollingPlan:
         """Body poses (R (m, 3, 3), t (m, 3)) at every sample."""
         return state_to_pose(self.surface, self.u, self.x, self.psi)
 
+    def summary(self) -> str:
+        """One line: status, final errors, rolled length, maneuvers, planning time (and why
+        it stopped, when not exact)."""
+        st = self.stats
+        line = (f"{self.status}: position error {self.final_error['position']:.3g} m, orientation error "
+                f"{self.final_error['orientation']:.3g} rad; rolled {st.get('rolled_length', 0.0):.3f} m in "
+                f"{st.get('maneuvers', 0)} maneuvers; {st.get('planning_time', 0.0):.1f} s")
+        return line + (f" ({self.reason})" if self.reason else "")
+
+    def document(self) -> dict:
+        """The plan as a trajectory document (format ``ompl_rolling/trajectory-1``)."""
+        from ..trajectory import jsonable, trajectory_document
+        return trajectory_document(self, self.segments, status=self.status, final_error=self.final_error,
+                                   reason=self.reason, stats=jsonable(self.stats))
+
+    def save(self, path):
+        """Write the trajectory file (JSON, atomically); returns its path."""
+        import gc
+
+        from ..trajectory import write_json_atomic
+        enabled = gc.isenabled()
+        gc.disable()  # a dict per sample (acyclic) would set off full collections of numba's large heap: seconds
+        try:
+            return write_json_atomic(self.document(), path)
+        finally:
+            if enabled:
+                gc.enable()
+
     @property
     def segment_ends(self) -> np.ndarray:
         """Sample index of every segment end (every one is a sample): the nearest sample to

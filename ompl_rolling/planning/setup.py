@@ -19,10 +19,10 @@ from ompl import geometric as og
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..kinematics.pose import state_to_pose
+from ..kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
 from ..kinematics.rolling import RollingState
 from ..local.planner import default_neighbourhood
-from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem
+from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem, default_global_time
 from .result import RollingPlan
 from .space import RollingSpace, RollingValidityChecker, quiet_ompl, seed_ompl
 from .steering import SteeringOptions
@@ -59,16 +59,26 @@ class RollingSetup:
         self.planner: RollingPlanner | None = None
 
     @classmethod
-    def from_task(cls, task, *, global_planner: str | None = None) -> "RollingSetup":
+    def from_task(cls, task, *, global_planner: str | None = None, log_level: str = "LOG_WARN") -> "RollingSetup":
         """A setup with the task's object, world, start, goal, tolerance and planner options
         (``global_planner`` overrides the task's)."""
-        setup = cls(task.surface, task.world)
+        setup = cls(task.surface, task.world, log_level=log_level)
         setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
                                  orientation_tolerance=task.tolerance.orientation)
         local = task.planner.local
         setup.set_planner(global_planner or task.planner.global_planner, neighbourhood=local.neighbourhood,
                           mode=local.mode, quanta=local.quanta, max_step=task.planner.max_step)
         return setup
+
+    def resting(self, orientation, contact) -> RollingState:
+        """The state of the object resting on the plane with ``orientation`` (a quaternion
+        ``[x, y, z, w]`` or a rotation matrix, body to world) and its lowest point at ``contact``."""
+        R = np.asarray(orientation, dtype=float)
+        if R.shape == (4,):
+            R = quaternion_to_matrix(R, field="orientation")
+        elif R.shape != (3, 3):
+            raise InvalidInputError("orientation", orientation, "expected a quaternion [x, y, z, w] or a 3×3 matrix")
+        return RollingState.of(*contact_state(self.surface, R, np.asarray(contact, dtype=float)))
 
     def set_start_and_goal(self, start: RollingState, goal: RollingState, *, position_tolerance: float = 1e-3,
                            orientation_tolerance: float = 1e-3) -> None:
@@ -88,10 +98,11 @@ class RollingSetup:
 
     def set_planner(self, global_planner: str = "RRTstar", *, global_time: float | None = None,
                     neighbourhood: float | None = None, mode: str = "tuned", quanta: str = "pair",
-                    max_step: float | None = None, max_replans: int = 3) -> None:
-        """Choose the global planner by name and the local steering's parameters."""
+                    max_step: float | None = None, max_replans: int = 3, local_method: str = "local-local") -> None:
+        """Choose the global planner by name and the local steering's parameters
+        (``local_method``: ``"local-local"`` or the ``"continuation"`` baseline)."""
         steering = SteeringOptions(neighbourhood=neighbourhood or default_neighbourhood(self.surface),
-                                   mode=mode, quanta=quanta, max_step=max_step)
+                                   mode=mode, quanta=quanta, max_step=max_step, local_method=local_method)
         self.options = RollingPlannerOptions(global_planner=global_planner,
                                              global_time=self.options.global_time if global_time is None else global_time,
                                              steering=steering, max_replans=max_replans)
@@ -104,17 +115,67 @@ class RollingSetup:
         return RollingPlanner(self.si, self.rolling_space, self.problem, self.options)
 
     def solve(self, time: float = 10.0, seed: int = 0) -> RollingPlan:
-        """Plan for at most ``time`` seconds with OMPL seeded by ``seed``; the plan, exact or not."""
+        """Plan for at most ``time`` seconds with OMPL seeded by ``seed``; the plan, exact or not.
+
+        The time limit holds for the whole call. Planning stops when it is reached (checked
+        between local plans, before every retry, between the maneuvers of a local plan,
+        before and after its roll, and inside every OMPL solve and path simplification), and
+        the call returns within max(0.5 s, 5 %) after it: what remains is the end of the roll
+        under way (one compiled call: about 0.05 s for a tuned local plan, up to 0.3 s for one
+        in ``paper`` mode) and assembling the result (about 0.15 s per million samples; the
+        OMPL solution path is built up while planning). The plan is then ``"approximate"``,
+        with its final errors and a reason containing "time limit", and holds only whole,
+        certified local plans (one rolled but not yet certified is dropped). The numba
+        compilation is done by ``__init__`` and is not charged to ``time``.
+
+        Ctrl-C (SIGINT, in the main thread) stops the planning the same way, with reason
+        "interrupted"; a second Ctrl-C aborts it with KeyboardInterrupt (see
+        :class:`~.planner.RollingPlanner`).
+        """
         if not (math.isfinite(time) and time > 0):
             raise InvalidInputError("planner.time", time, "expected a positive number of seconds")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+            raise InvalidInputError("planner.seed", seed, "expected an integer from 0 to 2**64 - 1 (OMPL's RNG)")
         seed_ompl(seed)
+        options = self.options
         if self.options.global_time is None:
-            self.options = dataclasses.replace(self.options, global_time=min(10.0, 0.2 * time))
-        self.planner = self.make_planner()
+            self.options = dataclasses.replace(self.options, global_time=default_global_time(time))
+        try:
+            self.planner = self.make_planner()
+        finally:
+            self.options = options  # an unset global time is a fifth of each solve's own limit
         self.simple_setup.setPlanner(self.planner)
         self.simple_setup.solve(time)
         return self.planner.result
 
+
+    def as_task(self):
+        """The problem as a :class:`~ompl_rolling.task.Task` (object, world, start, goal,
+        tolerance, planner options), for the verifier and the pictures."""
+        from ..task import LocalOptions, PlannerOptions, Task, Tolerance
+        if self.problem is None:
+            raise InvalidInputError("start", None, "set the start and goal first")
+        p, steering = self.problem, self.options.steering
+        pose = {}
+        for name, state in (("start", p.start), ("goal", p.goal)):
+            R, _ = state_to_pose(self.surface, state.u, state.x, state.psi)
+            pose[name] = (R, np.array(state.x, dtype=float))
+        planner = PlannerOptions(self.options.global_planner, math.nan, 0,
+                                 LocalOptions(steering.mode, steering.quanta, steering.neighbourhood), steering.max_step)
+        return Task(self.surface, self.world, p.start, p.goal, pose["start"], pose["goal"],
+                    Tolerance(p.position_tolerance, p.orientation_tolerance), planner, "<RollingSetup>")
+
+    def verify(self, plan: RollingPlan):
+        """First-principles check of a plan (rolling without slip or spin, obstacles, start and
+        goal): a :class:`~ompl_rolling.verification.VerificationReport`."""
+        R, t = plan.poses()
+        return self.as_task().verify(R, t, plan.x)
+
+    def save_summary(self, plan: RollingPlan, path, **options):
+        """A picture of the plan: ``.png``/``.svg``/``.pdf`` a summary figure, ``.gif``/``.mp4``
+        an animation, ``.glb`` a 3-D scene (see :func:`ompl_rolling.visualize.render`)."""
+        from ..visualize import render
+        return render(self.as_task(), plan, path, **options)
 
     def _compile_kernels(self) -> None:
         """Run every compiled kernel once, so that numba's compilation (seconds, once per

@@ -1,0 +1,66 @@
+"""The planners compared by ``ompl-rolling bench``, by name.
+
+Every one is an ``ob.Planner`` on the same ``og.SimpleSetup`` (the task's
+:class:`~ompl_rolling.planning.RollingSetup`), so ``ompl.tools.Benchmark`` runs them
+alike, and every one leaves its :class:`~ompl_rolling.planning.result.RollingPlan`
+in ``planner.result``:
+
+- ``LocalLocal-pair``: this package's planner (tuned loops, pair quanta);
+- ``LocalLocal-commutator``: the same with the paper's commutator quanta;
+- ``Continuation``: the same iterative scheme with a continuation (Newton) local step
+  in place of Steps 1–3;
+- ``control-RRT``, ``control-KPIECE1``, ...: OMPL's control planners on the rolling
+  kinematics (controls: the contact's plane velocity).
+
+The local-local variants use the task's global planner (``planner.global``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from ..errors import InvalidInputError
+
+
+def _rolling_planner(name: str, **steering):
+    def make(setup, time: float):
+        from ..planning.planner import RollingPlanner, default_global_time
+        options = setup.options
+        options = dataclasses.replace(options, steering=dataclasses.replace(options.steering, **steering),
+                                      global_time=options.global_time or default_global_time(time))
+        return RollingPlanner(setup.si, setup.rolling_space, setup.problem, options, name=name)
+    return make
+
+
+def _control_planner(kind: str):
+    def make(setup, time: float):
+        from ..baselines.control import ControlBaselinePlanner, ControlPlannerOptions
+        return ControlBaselinePlanner(setup.si, setup.rolling_space, setup.problem,
+                                      ControlPlannerOptions(planner=kind), name=f"control-{kind}")
+    return make
+
+
+def _control_planner_names() -> list[str]:
+    from ..baselines.control import CONTROL_PLANNERS
+    return list(CONTROL_PLANNERS)
+
+
+def compared_planners() -> dict:
+    """Name → factory ``make(setup, time) -> ob.Planner``, in report order."""
+    planners = {
+        "LocalLocal-pair": _rolling_planner("LocalLocal-pair", quanta="pair"),
+        "LocalLocal-commutator": _rolling_planner("LocalLocal-commutator", quanta="commutator"),
+        "Continuation": _rolling_planner("Continuation", local_method="continuation"),
+    }
+    for kind in _control_planner_names():
+        planners[f"control-{kind}"] = _control_planner(kind)
+    return planners
+
+
+def check_planner_names(names) -> list[str]:
+    """``names`` if every one is a compared planner (else an InvalidInputError naming it)."""
+    known = compared_planners()
+    for name in names:
+        if name not in known:
+            raise InvalidInputError("--planners", name, f"unknown planner; available: {', '.join(known)}")
+    return list(names)

@@ -1,0 +1,154 @@
+"""The benchmark's Markdown report and its plots, from the run records."""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from ..trajectory import save_figure_atomic, write_text_atomic
+
+
+def _median(values) -> float:
+    values = [v for v in values if v is not None and math.isfinite(v)]
+    return float(np.median(values)) if values else math.nan
+
+
+def _fmt(x, spec=".3g") -> str:
+    return "–" if x is None or not math.isfinite(x) else format(x, spec)
+
+
+def summarize(records: list[dict]) -> list[dict]:
+    """One row per task (set) and planner: counts of exact / approximate / failed runs,
+    median times, the approximate runs' final errors, rolled length, maneuvers, checks."""
+    cells = defaultdict(list)
+    for r in records:
+        cells[(r["group"], r["planner"])].append(r)
+    rows = []
+    for (group, planner), runs in cells.items():
+        exact = [r for r in runs if r["exact_verified"]]
+        approximate = [r for r in runs if r["status"] == "approximate"]
+        rows.append({
+            "task": group, "planner": planner, "runs": len(runs), "exact": len(exact),
+            "approximate": len(approximate),
+            "failed": sum(r["status"] in ("none", "error") for r in runs),
+            # an exact status the verifier did not confirm: must never happen
+            "unverified": sum((r["status"] in ("exact", "approximate")) and not r["verified"] for r in runs),
+            "median_time": _median([r["planning_time"] for r in runs]),
+            "median_time_exact": _median([r["planning_time"] for r in exact]),
+            "approx_position_error": _median([r["position_error"] for r in approximate]),
+            "approx_orientation_error": _median([r["orientation_error"] for r in approximate]),
+            "rolled_length": _median([r["rolled_length"] for r in exact]),
+            "maneuvers": _median([r["maneuvers"] for r in exact]),
+            "collision_checks": _median([r["collision_checks"] for r in runs]),
+        })
+    order = {p: i for i, p in enumerate(dict.fromkeys(r["planner"] for r in records))}
+    return sorted(rows, key=lambda row: (row["task"], order[row["planner"]]))
+
+
+def markdown_table(rows: list[dict]) -> str:
+    head = ("| task | planner | exact | approx. | failed | median time (s) | median time, exact (s) "
+            "| approx.: median position error (m) | approx.: median orientation error (rad) "
+            "| rolled length, exact (m) | maneuvers | collision checks |")
+    lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
+    for r in rows:
+        lines.append(
+            f"| {r['task']} | {r['planner']} | {r['exact']}/{r['runs']} | {r['approximate']} | {r['failed']} "
+            f"| {_fmt(r['median_time'], '.2f')} | {_fmt(r['median_time_exact'], '.2f')} "
+            f"| {_fmt(r['approx_position_error'])} | {_fmt(r['approx_orientation_error'])} "
+            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['maneuvers'], '.0f')} "
+            f"| {_fmt(r['collision_checks'], '.0f')} |")
+    return "\n".join(lines)
+
+
+def write_report(records: list[dict], folder: Path, *, title: str, command: str, elapsed: float,
+                 database: Path | None) -> Path:
+    """``folder/report.md`` and its plots (``success_vs_time.png``, ``errors.png``,
+    ``rolled_length.png``)."""
+    rows = summarize(records)
+    plots = _plots(records, folder)
+    unverified = sum(r["unverified"] for r in rows)
+    errors = [r for r in records if r["status"] == "error"]
+    text = [f"# {title}", "",
+            f"Command: `{command}`  ",
+            f"{len(records)} runs in {elapsed / 60:.1f} min."
+            + (f" Database (Planner Arena format): `{database.name}`." if database else ""), "",
+            "A run is **exact** when its final errors are within the task's tolerance and the independent "
+            "verifier (rigid-body poses: resting, no slip, no spin, dense sampling, obstacles, start and goal) "
+            "accepts the whole motion. Approximate runs are counted apart, with the median of their final "
+            "errors. Times are planning times; rolled length and maneuvers are medians over the exact runs.", "",
+            markdown_table(rows), "",
+            f"Motions that failed the verifier's rolling or collision checks: {unverified}.", ""]
+    if errors:
+        text += ["Runs that raised:", ""] + [f"- {r['task']} / {r['planner']} / run {r['run']}: {r['reason']}"
+                                             for r in errors] + [""]
+    text += [f"![{name}]({name})" for name in plots]
+    return write_text_atomic("\n".join(text) + "\n", folder / "report.md")
+
+
+def _plots(records: list[dict], folder: Path) -> list[str]:
+    from matplotlib.figure import Figure
+
+    planners = list(dict.fromkeys(r["planner"] for r in records))
+    groups = sorted({r["group"] for r in records})
+    colors = {p: f"C{i % 10}" for i, p in enumerate(planners)}
+    names = []
+
+    # Success vs time: the fraction of runs exact within t seconds, per task.
+    columns = min(3, len(groups))
+    rows = math.ceil(len(groups) / columns)
+    fig = Figure(figsize=(4.2 * columns, 3.2 * rows), layout="constrained")
+    for k, group in enumerate(groups):
+        ax = fig.add_subplot(rows, columns, k + 1)
+        runs = [r for r in records if r["group"] == group]
+        limit = max(r["time_limit"] for r in runs)
+        for p in planners:
+            mine = [r for r in runs if r["planner"] == p]
+            if not mine:
+                continue
+            times = np.sort([r["planning_time"] for r in mine if r["exact_verified"]])
+            t = np.concatenate([[0.0], times, [limit]])
+            fraction = np.concatenate([[0.0], np.arange(1, len(times) + 1), [len(times)]]) / len(mine)
+            ax.step(t, fraction, where="post", color=colors[p], label=p)
+        ax.set(title=group, xlabel="planning time (s)", ylabel="exact runs", ylim=(-0.03, 1.03), xlim=(0, limit))
+    fig.axes[0].legend(fontsize="small")
+    names.append(save_figure_atomic(fig, folder / "success_vs_time.png", dpi=100).name)
+
+    # Final errors of every run that produced a motion, per planner (log scale).
+    fig = Figure(figsize=(11, 4), layout="constrained")
+    for k, (key, label) in enumerate((("position_error", "final position error (m)"),
+                                      ("orientation_error", "final orientation error (rad)"))):
+        ax = fig.add_subplot(1, 2, k + 1)
+        for i, p in enumerate(planners):
+            values = [r[key] for r in records if r["planner"] == p and r[key] is not None and r["status"] != "none"]
+            values = np.maximum(values, 1e-12)
+            jitter = np.random.default_rng(i).uniform(-0.2, 0.2, len(values))  # fixed: the plot is reproducible
+            ax.scatter(i + jitter, values, s=8, color=colors[p], alpha=0.6)
+        ax.axhline(1e-3, color="k", ls="--", lw=0.8, label="1e-3, the suite's tolerance")
+        ax.set(yscale="log", ylabel=label, xticks=range(len(planners)))
+        ax.set_xticklabels(planners, rotation=30, ha="right", fontsize="small")
+        ax.legend(fontsize="small")
+    names.append(save_figure_atomic(fig, folder / "errors.png", dpi=100).name)
+
+    # Rolled length of the exact runs, per task and planner.
+    fig = Figure(figsize=(11, 4), layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    width = 0.8 / max(1, len(planners))
+    for i, p in enumerate(planners):
+        data = [[r["rolled_length"] for r in records if r["group"] == g and r["planner"] == p and r["exact_verified"]]
+                for g in groups]
+        positions = [j + (i - (len(planners) - 1) / 2) * width for j in range(len(groups))]
+        kept = [(x, d) for x, d in zip(positions, data) if d]
+        if kept:
+            parts = ax.boxplot([d for _, d in kept], positions=[x for x, _ in kept], widths=0.9 * width,
+                               patch_artist=True, manage_ticks=False)
+            for box in parts["boxes"]:
+                box.set(facecolor=colors[p], alpha=0.6)
+        ax.plot([], [], color=colors[p], lw=6, alpha=0.6, label=p)
+    ax.set(yscale="log", ylabel="rolled length of exact runs (m)", xticks=range(len(groups)))
+    ax.set_xticklabels(groups, rotation=15)
+    ax.legend(fontsize="small")
+    names.append(save_figure_atomic(fig, folder / "rolled_length.png", dpi=100).name)
+    return names

@@ -1,0 +1,265 @@
+"""Runs of the planner comparison: one run = one task, one planner, one seed.
+
+Each run is an ``ompl.tools.Benchmark`` experiment of one run, so that its log is
+OMPL's own; the runs are spread over worker processes (``backend="process"``) or a
+Dask cluster (``backend="dask"``), and every run's result is checked by the
+independent verifier before it is counted. :mod:`.database` gathers the logs into
+the Planner Arena database.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import re
+import tempfile
+import traceback
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from ..errors import InvalidInputError
+
+#: A task set: files ``NAME_00.yaml``, ``NAME_01.yaml``, ... are samples of one kind of task.
+_SET_MEMBER = re.compile(r"^(?P<group>.+)_(?P<index>\d+)$")
+#: Memory limit handed to OMPL's Benchmark (MB); it records, it does not enforce.
+_MEMORY_LIMIT_MB = 8192.0
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run to do: ``task`` (path to the task file) with ``planner`` for ``time`` seconds,
+    OMPL seeded with ``seed``. ``name`` is the task's name in the results."""
+
+    task: str
+    name: str
+    group: str
+    planner: str
+    run: int
+    seed: int
+    time: float
+
+    @property
+    def experiment(self) -> str:
+        """The run's unique experiment name in its OMPL log (merged per task later)."""
+        return f"{self.name}::{self.planner}::{self.run}"
+
+
+@dataclass
+class RunRecord:
+    """What one run gave.
+
+    ``status``: ``exact`` (final errors within the tolerance), ``approximate``, ``none``
+    (no motion at all) or ``error`` (the run raised; ``reason`` says what).
+    ``verified``: the motion passed every check of the independent verifier except
+    reaching the goal (rolling without slip or spin, dense sampling, no collision, the
+    start). ``exact_verified``: status exact and every check passed, goal included.
+    """
+
+    task: str
+    group: str
+    planner: str
+    run: int
+    seed: int
+    time_limit: float
+    status: str
+    verified: bool
+    exact_verified: bool
+    position_error: float
+    orientation_error: float
+    planning_time: float
+    rolled_length: float
+    maneuvers: int
+    collision_checks: int
+    reason: str
+    failures: list
+    log: str  # the OMPL Benchmark log's text
+
+
+def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float | None) -> list[RunSpec]:
+    """The runs of a benchmark: every task file under ``paths`` × every planner × its runs.
+
+    A task that is one of a set (``NAME_00.yaml``, ``NAME_01.yaml``, ...) is one sample of
+    start and goal among many: it is run ``set_runs`` times, a single task ``runs`` times.
+    Run k of a task is seeded with the task's seed + k, whatever the planner (the same
+    seeds for all). The time limit is the task's ``planner.time`` unless ``time_limit``.
+    Every task is loaded first, so that a bad file is reported before anything runs.
+    """
+    from ..task import load_task
+
+    for field, value in (("--runs", runs), ("--set-runs", set_runs)):
+        if not (isinstance(value, int) and value >= 1):
+            raise InvalidInputError(field, value, "expected an integer ≥ 1")
+    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
+        raise InvalidInputError("--time", time_limit, "expected a positive number of seconds")
+    files = discover_tasks(paths)
+    names = [f.stem for f in files]
+    groups = {}
+    for name in names:
+        match = _SET_MEMBER.match(name)
+        groups[name] = match["group"] if match else name
+    set_sizes = {g: list(groups.values()).count(g) for g in groups.values()}
+    specs = []
+    for path, name in zip(files, names):
+        task = load_task(path)
+        group = groups[name]
+        count = set_runs if set_sizes[group] > 1 else runs
+        limit = time_limit if time_limit is not None else task.planner.time
+        for planner in planners:
+            for k in range(count):
+                specs.append(RunSpec(str(path.resolve()), name, group, planner, k, task.planner.seed + k, limit))
+    if len(set(names)) != len(names):
+        raise InvalidInputError("tasks", paths, "two task files have the same name")
+    return specs
+
+
+def discover_tasks(paths) -> list[Path]:
+    """The task files named by ``paths`` (files, or folders searched recursively), sorted."""
+    files = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            files.extend(sorted(p.rglob("*.yaml")))
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise InvalidInputError("tasks", str(p), "no such file or folder")
+    if not files:
+        raise InvalidInputError("tasks", [str(p) for p in paths], "no task files (*.yaml) found")
+    return files
+
+
+_SETUPS: dict = {}  # per worker process: task path → (task, RollingSetup), built once
+
+
+def _setup_for(path: str):
+    from ..planning import RollingSetup
+    from ..task import load_task
+
+    if path not in _SETUPS:
+        task = load_task(path)
+        _SETUPS[path] = (task, RollingSetup.from_task(task, log_level="LOG_NONE"))
+    return _SETUPS[path]
+
+
+def run_one(spec: RunSpec) -> RunRecord:
+    """Do one run in this process (the worker function of every backend)."""
+    try:
+        return _run(spec)
+    except Exception as exc:  # one broken run must not end the benchmark: it is recorded
+        detail = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, "error", False, False,
+                         math.inf, math.inf, 0.0, 0.0, 0, 0, detail, [], "")
+
+
+def _run(spec: RunSpec) -> RunRecord:
+    from ompl import tools as ot
+
+    from ..planning.space import seed_ompl
+    from .planners import compared_planners
+
+    task, setup = _setup_for(spec.task)
+    planner = compared_planners()[spec.planner](setup, spec.time)
+    benchmark = ot.Benchmark(setup.simple_setup, spec.experiment)
+    benchmark.addPlanner(planner)
+    results = []
+    # The run's properties are copied before this is called: the metrics are kept aside.
+    benchmark.setPostRunEvent(lambda _planner, _run: results.append(planner.result))
+    request = ot.Request(spec.time, _MEMORY_LIMIT_MB, 1)
+    request.displayProgress = False
+    request.saveConsoleOutput = False
+    # OMPL would shortcut the dense rolled path as if it were a holonomic one: meaningless here
+    # (and it would take minutes on 10⁵ states).
+    request.simplify = False
+    seed_ompl(spec.seed)
+    with tempfile.TemporaryDirectory(prefix="ompl-rolling-bench-") as scratch:
+        benchmark.benchmark(request)
+        log = Path(scratch, "run.log")
+        benchmark.saveResultsToFile(str(log))
+        log_text = log.read_text()
+    plan = results[0] if results else None
+    if plan is None or len(plan.s) < 2:
+        errors = plan.final_error if plan is not None else {"position": math.inf, "orientation": math.inf}
+        return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, "none", False, False,
+                         errors["position"], errors["orientation"],
+                         plan.stats["planning_time"] if plan else spec.time, 0.0, 0, 0,
+                         plan.reason if plan else "no result", [], log_text)
+    R, t = plan.poses()
+    report = task.verify(R, t, plan.x)
+    failures = [c.line() for c in report.checks if not c.passed and not c.name.startswith("goal_")]
+    return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, plan.status,
+                     not failures, plan.status == "exact" and report.ok,
+                     plan.final_error["position"], plan.final_error["orientation"],
+                     float(plan.stats["planning_time"]), float(plan.stats["rolled_length"]),
+                     int(plan.stats["maneuvers"]), int(plan.stats.get("collision_checks", 0)), plan.reason,
+                     failures, log_text)
+
+
+def check_run_options(jobs, backend) -> None:
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise InvalidInputError("--jobs", jobs, "expected an integer ≥ 1")
+    if backend not in ("process", "dask"):
+        raise InvalidInputError("--backend", backend, "expected process or dask")
+
+
+def run_all(specs, *, jobs: int = 1, backend: str = "process", scheduler: str | None = None,
+            progress=None):
+    """Do every run; yield the records as they finish.
+
+    ``backend``: ``"process"`` (``jobs`` worker processes; 1: in this process) or
+    ``"dask"`` (a Dask cluster at ``scheduler``, or a local one of ``jobs`` workers).
+    ``progress``: called with each record as it arrives.
+    """
+    check_run_options(jobs, backend)
+    # Longest first, so that the workers finish together.
+    order = sorted(specs, key=lambda s: -s.time)
+    records = _run_processes(order, jobs) if backend == "process" else _run_dask(order, jobs, scheduler)
+    for record in records:
+        if progress is not None:
+            progress(record)
+        yield record
+
+
+def _run_processes(specs, jobs):
+    if jobs == 1:
+        for spec in specs:
+            yield run_one(spec)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # spawn: OMPL and numba hold threads and locks that a fork would copy half-way.
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = [pool.submit(run_one, spec) for spec in specs]
+        try:
+            for future in as_completed(futures):
+                yield future.result()
+        finally:
+            for future in futures:
+                future.cancel()
+
+
+def _run_dask(specs, jobs, scheduler):
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise InvalidInputError("--backend", "dask", "needs the dask extra: pip install 'ompl_rolling[dask]'") from None
+    with contextlib.ExitStack() as stack:
+        if scheduler is None:
+            cluster = stack.enter_context(LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                                       dashboard_address=None, silence_logs=logging.ERROR))
+            client = stack.enter_context(Client(cluster))
+        else:
+            client = stack.enter_context(Client(scheduler))
+        futures = client.map(run_one, specs, pure=False)
+        try:
+            for future in as_completed(futures):
+                yield future.result()
+        finally:
+            client.cancel(futures)
+
+
+def record_dict(record: RunRecord) -> dict:
+    """A record as plain JSON types, without its log."""
+    d = asdict(record)
+    d.pop("log")
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
