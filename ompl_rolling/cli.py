@@ -38,53 +38,105 @@ def _info(_args) -> int:
 
 
 def _plan(args) -> int:
-    from .planning import RollingSetup
-    from .task import load_task
-    from .trajectory import trajectory_document, write_json_atomic
+    import math
+    import os
 
+    from .errors import InvalidInputError
+    from .task import MAX_SEED
+
+    # Bad values fail at once, before anything is compiled (numba: seconds in load_task, more in
+    # the setup). The task's planner name and seed are checked by load_task before anything else.
+    if args.time is not None and not (math.isfinite(args.time) and args.time > 0):
+        raise InvalidInputError("--time", args.time, "expected a finite number of seconds > 0")
+    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
+        raise InvalidInputError("--seed", args.seed, "expected an integer from 0 to 2**64 - 1")
+    figure = None if args.no_figure else (args.figure or args.out.with_suffix(".png"))
+    for field, out in (("--out", args.out), ("--figure", figure)):
+        if out is None:
+            continue
+        if out.is_dir():
+            raise InvalidInputError(field, str(out), "expected a file to write, not a folder")
+        folder = out.parent
+        while not folder.exists() and folder != folder.parent:  # the folders to create, then one that exists
+            folder = folder.parent
+        if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+            raise InvalidInputError(field, str(out), f"cannot write there: {folder} is not a writable folder")
+
+    from .planning import RollingSetup, available_global_planners
+    from .task import load_task
+
+    if args.planner is not None and args.planner not in available_global_planners():
+        raise InvalidInputError("--planner", args.planner,
+                                f"unknown planner; available: {', '.join(available_global_planners())}")
     task = load_task(args.task)
-    options = task.planner
-    time_limit = args.time if args.time is not None else options.time
-    seed = args.seed if args.seed is not None else options.seed
-    setup = RollingSetup.from_task(task)
+    time_limit = args.time if args.time is not None else task.planner.time
+    seed = args.seed if args.seed is not None else task.planner.seed
+    global_planner = args.planner or task.planner.global_planner
+    setup = RollingSetup.from_task(task, global_planner=global_planner)
     if not args.quiet:
-        print(f"planning {args.task} with {options.global_planner} for at most {time_limit:g} s (seed {seed})",
-              file=sys.stderr)
-    plan = setup.solve(time=time_limit, seed=seed)
-    document = trajectory_document(plan, plan.segments, status=plan.status, final_error=plan.final_error,
-                                   stats=_jsonable(plan.stats))
-    write_json_atomic(document, args.out)
-    summary = {"status": plan.status, "final_error": plan.final_error,
-               "rolled_length": plan.stats["rolled_length"], "maneuvers": plan.stats["maneuvers"],
-               "planning_time": plan.stats["planning_time"], "out": str(args.out), "reason": plan.reason}
+        print(f"planning {args.task} with {global_planner} for at most {time_limit:g} s (seed {seed})",
+              file=sys.stderr, flush=True)
+    # Ctrl-C while solving stops the planning like the time limit (reason "interrupted"): the
+    # best trajectory is still written, and the exit code is 3.
+    with _PlanProgress(disable=args.quiet or args.json) as progress:
+        plan = setup.solve(time=time_limit, seed=seed, progress=progress)
+    plan.save(args.out)
+    if figure is not None:
+        from .visualize import save_summary
+        save_summary(task, plan, figure)
+    rejected = plan.stats.get("rejected_local_plans", {})
     if args.json:
-        print(json.dumps(_jsonable(summary)))
+        from .trajectory import jsonable
+        print(json.dumps(jsonable({
+            "status": plan.status, "final_error": plan.final_error, "rolled_length": plan.stats["rolled_length"],
+            "maneuvers": plan.stats["maneuvers"], "planning_time": plan.stats["planning_time"],
+            "local_plans": plan.stats.get("local_plans"), "rejected_local_plans": rejected,
+            "out": str(args.out), "figure": str(figure) if figure else None, "reason": plan.reason})))
     elif not args.quiet:
-        print(f"{plan.status}: position error {plan.final_error['position']:.3g} m, orientation error "
-              f"{plan.final_error['orientation']:.3g} rad; rolled {plan.stats['rolled_length']:.3f} m in "
-              f"{plan.stats['maneuvers']} maneuvers; {plan.stats['planning_time']:.1f} s"
-              + (f" ({plan.reason})" if plan.reason else ""))
-        print(f"wrote {args.out}")
+        print(plan.summary())
+        if rejected:
+            print(f"local plans: {plan.stats.get('local_plans')} accepted, {sum(rejected.values())} rejected ("
+                  + ", ".join(f"{kind} {count}" for kind, count in rejected.items()) + ")")
+        print(f"wrote {args.out}" + (f" and {figure}" if figure else ""))
     return EXIT_OK if plan.status == "exact" else EXIT_APPROXIMATE
 
 
+class _PlanProgress:
+    """A progress bar of a solve: how far along γ the steering is, local plans, rolled length."""
+
+    def __init__(self, disable: bool):
+        self.disable = disable
+        self.bar = None
+
+    def __enter__(self):
+        if not self.disable:
+            from tqdm import tqdm
+            self.bar = tqdm(total=1, desc="planning γ", unit="", file=sys.stderr, leave=False,
+                            bar_format="{desc} {percentage:3.0f}%|{bar}| {elapsed}{postfix}")
+        return self if self.bar is not None else None
+
+    def __call__(self, event: dict) -> None:
+        bar = self.bar
+        if event["stage"] == "global":
+            bar.set_description("planning γ" + (f" (replan {event['replans']})" if event["replans"] else ""))
+        else:
+            bar.set_description("steering along γ")
+            bar.total = event["of"] - 1
+            bar.n = event["gamma"]
+            bar.set_postfix_str(f"{event['local_plans']} local plans, {event['rolled']:.2f} m rolled", refresh=False)
+        bar.refresh()
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _verify(args) -> int:
-    import numpy as np
-
-    from .kinematics.pose import quaternion_to_matrix
     from .task import load_task
-    from .errors import InvalidInputError
+    from .trajectory import read_trajectory
 
-    task = load_task(args.task)
-    try:
-        document = json.loads(Path(args.trajectory).read_text())
-        samples = document["samples"]
-        R = quaternion_to_matrix(np.array([s["quaternion"] for s in samples], dtype=float), field="samples.quaternion")
-        t = np.array([s["position"] for s in samples], dtype=float)
-        contact = np.array([s["contact"] for s in samples], dtype=float)
-    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
-        raise InvalidInputError("trajectory", str(args.trajectory), f"not a readable trajectory file ({exc})") from None
-    report = task.verify(R, t, contact)
+    trajectory = read_trajectory(args.trajectory)  # first: it is quick, the task's checks compile
+    report = load_task(args.task).verify(trajectory.R, trajectory.t, trajectory.contact)
     if args.json:
         print(json.dumps({"ok": report.ok, "failures": report.failures}))
     elif not args.quiet:
@@ -92,19 +144,75 @@ def _verify(args) -> int:
     return EXIT_OK if report.ok else EXIT_FAILED
 
 
-def _jsonable(value):
-    """Plain JSON types (numpy scalars and arrays converted)."""
-    import numpy as np
+def _animate(args) -> int:
+    from tqdm import tqdm
 
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
+    from .errors import InvalidInputError
+    from .task import load_task
+    from .trajectory import read_trajectory
+    from .visualize import ANIMATION_SUFFIXES, SCENE_SUFFIXES, render
+
+    suffix = args.output.suffix.lower()
+    if args.fps is not None and suffix not in ANIMATION_SUFFIXES:
+        raise InvalidInputError("--fps", args.fps, f"only for animations ({', '.join(ANIMATION_SUFFIXES)})")
+    if args.frames is not None and suffix not in ANIMATION_SUFFIXES + SCENE_SUFFIXES:
+        raise InvalidInputError("--frames", args.frames, "only for animations and 3-D scenes")
+    task = load_task(args.task) if args.task is not None else None
+    trajectory = read_trajectory(args.trajectory)
+    options = {k: v for k, v in (("frames", args.frames), ("fps", args.fps)) if v is not None}
+    bar = None
+    if not (args.quiet or args.json):
+        bar = tqdm(unit="frame", desc="rendering", file=sys.stderr, leave=False)
+
+    def progress(done, total):
+        bar.total = total
+        bar.update(done - bar.n)
+
+    try:
+        written = render(task, trajectory, args.output, progress=progress if bar is not None else None, **options)
+    finally:
+        if bar is not None:
+            bar.close()
+    if args.json:
+        print(json.dumps({"out": str(written), "bytes": written.stat().st_size}))
+    elif not args.quiet:
+        print(f"wrote {written} ({written.stat().st_size / 1e6:.1f} MB)")
+    return EXIT_OK
+
+
+def _bench(args) -> int:
+    from tqdm import tqdm
+
+    from .benchmark import check_planner_names, compared_planners, run_benchmark, task_specs
+    from .benchmark.report import markdown_table
+    from .benchmark.runner import check_run_options
+    from .trajectory import jsonable
+
+    planners = check_planner_names(args.planners.split(",")) if args.planners else list(compared_planners())
+    check_run_options(args.jobs, args.backend)
+    specs = task_specs(args.tasks, planners, runs=args.runs, set_runs=args.set_runs, time_limit=args.time)
+    bar = tqdm(total=len(specs), unit="run", desc="benchmark", disable=args.quiet or args.json, file=sys.stderr)
+
+    def progress(record):
+        bar.set_postfix_str(f"{record.task} / {record.planner}: {record.status}", refresh=False)
+        bar.update(1)
+
+    with bar:
+        outcome = run_benchmark(specs, args.out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
+                                progress=progress, command="ompl-rolling " + " ".join(sys.argv[1:]))
+    unverified = sum(row["unverified"] for row in outcome.rows)
+    if args.json:
+        print(json.dumps(jsonable({"complete": outcome.complete, "runs": len(outcome.records), "of": len(specs),
+                                    "unverified": unverified, "report": str(outcome.report),
+                                    "database": str(outcome.database), "rows": outcome.rows})))
+    elif not args.quiet:
+        print(markdown_table(outcome.rows))
+        print(f"{'' if outcome.complete else 'interrupted: '}{len(outcome.records)} of {len(specs)} runs; "
+              f"wrote {outcome.report} and {outcome.database}")
+    if unverified:
+        print(f"ompl-rolling: {unverified} motions failed the verifier", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK if outcome.complete else EXIT_APPROXIMATE
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -117,10 +225,38 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--out", type=Path, required=True, help="trajectory file to write (JSON)")
     plan.add_argument("--time", type=float, help="time limit in seconds (default: the task's)")
     plan.add_argument("--seed", type=int, help="random seed (default: the task's)")
+    plan.add_argument("--planner", help="OMPL global planner (default: the task's; see `ompl-rolling info`)")
+    plan.add_argument("--figure", type=Path, help="summary picture to write (default: the trajectory's name, .png)")
+    plan.add_argument("--no-figure", action="store_true", help="write no picture")
     verify = sub.add_parser("verify", help="check a trajectory from first principles")
     verify.add_argument("trajectory", type=Path, help="trajectory file (JSON)")
     verify.add_argument("--task", type=Path, required=True, help="the task it was planned for (YAML)")
-    for p in (plan, verify):
+    animate = sub.add_parser("animate", help="animate a trajectory (GIF, MP4), or draw it (PNG) or export it (GLB)",
+                             description="Render a trajectory file: .gif or .mp4 (needs ffmpeg) an animation with top "
+                                         "and side views and the contact traces on the plane and on the object; "
+                                         ".png/.svg/.pdf a still summary; .glb a 3-D scene for any glTF viewer.")
+    animate.add_argument("trajectory", type=Path, help="trajectory file (JSON)")
+    animate.add_argument("--task", type=Path, help="the task it was planned for (YAML): draws the obstacles")
+    animate.add_argument("-o", "--output", type=Path, required=True, help="file to write (.gif .mp4 .png .svg .pdf .glb)")
+    animate.add_argument("--frames", type=int, help="number of frames (animations: default ≤ 150; GLB: body poses)")
+    animate.add_argument("--fps", type=float, help="frames per second of an animation (default 20)")
+    animate.set_defaults(run=_animate)
+    bench = sub.add_parser("bench", help="compare planners on task files; Planner Arena database and a report",
+                           description="Run every planner on every task, several seeds each, verify every motion, "
+                                       "and write OUT/benchmark.db (Planner Arena), OUT/runs.json and OUT/report.md.")
+    bench.add_argument("tasks", type=Path, nargs="+", help="task files or folders (searched for *.yaml)")
+    bench.add_argument("--out", type=Path, default=Path("out/bench"), help="results folder (default out/bench)")
+    bench.add_argument("--runs", type=int, default=2, help="runs (seeds) per task (default 2)")
+    bench.add_argument("--set-runs", type=int, default=1,
+                       help="runs per task of a task set NAME_00.yaml, NAME_01.yaml, ... (default 1)")
+    bench.add_argument("--time", type=float, help="time limit per run (s; default: each task's)")
+    bench.add_argument("--planners", help="comma-separated planners (default: all; see `ompl-rolling info`)")
+    bench.add_argument("--jobs", type=int, default=1, help="runs in parallel (worker processes, default 1)")
+    bench.add_argument("--backend", choices=("process", "dask"), default="process",
+                       help="process: local worker processes; dask: a Dask cluster (local unless --scheduler)")
+    bench.add_argument("--scheduler", help="address of a running Dask scheduler (with --backend dask)")
+    bench.set_defaults(run=_bench)
+    for p in (plan, verify, animate, bench):
         p.add_argument("--quiet", action="store_true", help="print nothing but errors")
         p.add_argument("--json", action="store_true", help="print a JSON summary")
     plan.set_defaults(run=_plan)
@@ -129,6 +265,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line; the exit code (see the module docstring). A Ctrl-C that is not
+    handled by the command itself (``plan`` handles the first one while solving: the best
+    trajectory is written and the exit code is 3) prints one line, writes nothing more and
+    exits with 130 (128 + SIGINT), without a traceback."""
     args = build_parser().parse_args(argv)
     from .errors import OmplRollingError
     try:
@@ -138,6 +278,16 @@ def main(argv=None) -> int:
             raise
         print(f"ompl-rolling: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except (KeyboardInterrupt, SystemError) as exc:
+        # A KeyboardInterrupt raised while numba dispatches a compiled call surfaces as a
+        # SystemError caused by it.
+        cause = exc
+        while cause is not None and not isinstance(cause, KeyboardInterrupt):
+            cause = cause.__cause__ or cause.__context__
+        if cause is None:
+            raise
+        print(f"ompl-rolling: interrupted ({args.command} stopped; nothing more written)", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -129,3 +129,48 @@ def test_cli_verifies_a_plan_in_free_space(tmp_path):
     out = tmp_path / "traj.json"
     assert cli_main(["plan", str(task), "--out", str(out), "--quiet"]) == 0
     assert cli_main(["verify", str(out), "--task", str(task), "--quiet"]) == 0
+
+
+def test_simple_setup_example_plans_verifies_and_draws(tmp_path, capsys):
+    assert load_script("examples/simple_setup.py").main(["--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("exact: position error") and "trajectory verification: OK" in out
+    doc = json.loads((tmp_path / "trajectory.json").read_text())
+    assert doc["status"] == "exact" and doc["format"] == "ompl_rolling/trajectory-1"
+    assert (tmp_path / "summary.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_compare_planners_example_writes_a_report(tmp_path, capsys):
+    assert load_script("examples/compare_planners.py").main(["--out", str(tmp_path), "--time", "2"]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert "| free_sphere | LocalLocal-pair | 2/2 |" in report and "control-RRT" in report
+    assert (tmp_path / "benchmark.db").stat().st_size > 10_000
+
+
+def test_cli_animates_draws_and_exports_a_trajectory(tmp_path, capsys):
+    from PIL import Image
+
+    assert load_script("examples/roll_polyline.py").main(["--out", str(tmp_path), "--loops", "1"]) == 0
+    trajectory = str(tmp_path / "trajectory.json")
+    assert cli_main(["animate", trajectory, "-o", str(tmp_path / "roll.gif"), "--frames", "6", "--quiet"]) == 0
+    with Image.open(tmp_path / "roll.gif") as gif:
+        assert gif.n_frames == 6 and min(gif.size) > 200
+    capsys.readouterr()
+    assert cli_main(["animate", trajectory, "-o", str(tmp_path / "scene.glb"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["bytes"] > 10_000
+    assert cli_main(["animate", trajectory, "-o", str(tmp_path / "roll.png"), "--fps", "5"]) == 2
+    assert "--fps: only for animations" in capsys.readouterr().err
+
+
+def test_corridor_example_plans_verifies_and_draws(tmp_path, capsys):
+    """What `make demo` runs: the paper's corridor, planned, verified, drawn and animated."""
+    from PIL import Image
+
+    assert load_script("examples/corridor.py").main(["--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("exact: position error") and "trajectory verification: OK" in out
+    assert json.loads((tmp_path / "trajectory.json").read_text())["status"] == "exact"
+    with Image.open(tmp_path / "corridor.png") as png:
+        assert png.size[0] > 1000 and len(png.getcolors(1 << 20) or []) > 50  # a picture, not a blank
+    with Image.open(tmp_path / "corridor.gif") as gif:
+        assert gif.n_frames > 50

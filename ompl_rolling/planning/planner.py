@@ -15,6 +15,7 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 from ompl import base as ob
@@ -92,6 +93,9 @@ class RollingPlannerOptions:
     steering : the local steering's options (neighbourhood, mode, quanta, reach).
     gamma_spacing : spacing (m, OMPL's weighted distance) of the states γ is cut into.
     max_replans : how often γ may be replanned from where the steering got stuck.
+    progress : called with ``{"stage": "global", "replans": k}`` before each global planning
+        and ``{"stage": "steering", "gamma": j, "of": n, "local_plans": k, "rolled": m}``
+        after each accepted local plan (for progress bars).
     """
 
     global_planner: str = "RRTstar"
@@ -99,6 +103,7 @@ class RollingPlannerOptions:
     steering: SteeringOptions = field(default_factory=lambda: SteeringOptions(neighbourhood=0.1))
     gamma_spacing: float = 0.01
     max_replans: int = 3
+    progress: Callable[[dict], None] | None = field(default=None, compare=False)
 
 
 class RollingPlanner(ob.Planner):
@@ -165,7 +170,18 @@ class RollingPlanner(ob.Planner):
         current = start
         gamma_exact = True
         ompl_path = _OmplPath(self.si, self.rolling_space.surface)
+        report = opts.progress or (lambda _event: None)
+        rolled, accepted_plans = 0.0, 0
+
+        def accepted(plan, j, n):
+            nonlocal rolled, accepted_plans
+            ompl_path.add_plan(plan)
+            rolled += float(plan.path.s[-1])
+            accepted_plans += 1
+            report({"stage": "steering", "gamma": j, "of": n, "local_plans": accepted_plans, "rolled": rolled})
+
         while True:
+            report({"stage": "global", "replans": replans})
             t0 = time.perf_counter()
             gamma, exact = self._holonomic_path(current, problem.goal, ptc, interrupts)
             global_time += time.perf_counter() - t0
@@ -175,7 +191,7 @@ class RollingPlanner(ob.Planner):
                 break
             outcome = steer_along(surface, world, gamma, current, problem.goal, tolerance, opts.steering,
                                   should_stop=should_stop, goal_reached=problem.reached,
-                                  on_accept=ompl_path.add_plan)
+                                  on_accept=accepted)
             plans.extend(outcome.plans)
             for k, v in outcome.rejected.items():
                 rejected[k] += v

@@ -114,7 +114,7 @@ class RollingSetup:
             raise InvalidInputError("start", None, "set the start and goal before planning")
         return RollingPlanner(self.si, self.rolling_space, self.problem, self.options)
 
-    def solve(self, time: float = 10.0, seed: int = 0) -> RollingPlan:
+    def solve(self, time: float = 10.0, seed: int = 0, *, progress=None) -> RollingPlan:
         """Plan for at most ``time`` seconds with OMPL seeded by ``seed``; the plan, exact or not.
 
         The time limit holds for the whole call. Planning stops when it is reached (checked
@@ -128,6 +128,9 @@ class RollingSetup:
         certified local plans (one rolled but not yet certified is dropped). The numba
         compilation is done by ``__init__`` and is not charged to ``time``.
 
+        ``progress``, if given, is called with the planner's progress events (see
+        :class:`~.planner.RollingPlannerOptions`).
+
         Ctrl-C (SIGINT, in the main thread) stops the planning the same way, with reason
         "interrupted"; a second Ctrl-C aborts it with KeyboardInterrupt (see
         :class:`~.planner.RollingPlanner`).
@@ -138,6 +141,7 @@ class RollingSetup:
             raise InvalidInputError("planner.seed", seed, "expected an integer from 0 to 2**64 - 1 (OMPL's RNG)")
         seed_ompl(seed)
         options = self.options
+        self.options = dataclasses.replace(self.options, progress=progress)
         if self.options.global_time is None:
             self.options = dataclasses.replace(self.options, global_time=default_global_time(time))
         try:

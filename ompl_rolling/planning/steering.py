@@ -89,7 +89,7 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
                 tolerance: LocalTolerance, options: SteeringOptions,
                 should_stop: Callable[[], bool] = lambda: False,
                 goal_reached: Callable[[RollingState], bool] | None = None,
-                on_accept: Callable[[LocalPlan], None] | None = None) -> SteeringOutcome:
+                on_accept: Callable[[LocalPlan, int, int], None] | None = None) -> SteeringOutcome:
     """Follow ``gamma`` (states from near ``start`` to ``goal``) with certified local plans.
 
     The last sub-goal is ``goal`` itself, planned with ``tolerance``. Stops when the
@@ -106,7 +106,8 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
     reject that plan, are counted in ``rejected["numerical"]`` and are retried like
     collisions, with a nearer sub-goal or smaller loops.
 
-    ``on_accept(plan)`` is called with every local plan accepted, as it is accepted.
+    ``on_accept(plan, j, n)`` is called with every local plan accepted, as it is accepted
+    (it reached ``gamma[j]`` of ``n``).
     """
     outcome = SteeringOutcome(reached=start)
     max_step = options.max_step or min(dense_sample_spacing(surface), MAX_CONTACT_STEP)
@@ -151,10 +152,10 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
             failure, kind = _certify(world, plan, options.keep_clear)
         if failure is None:
             outcome.plans.append(plan)
-            if on_accept is not None:
-                on_accept(plan)
             outcome.reached = plan.final
             outcome.gamma_index = i = j
+            if on_accept is not None:
+                on_accept(plan, j, len(gamma))
             scale = min(1.0, 1.5 * scale)
             shrinks = turns = 0
             continue

@@ -1,0 +1,399 @@
+"""Pictures of plans (ompl_rolling.visualize) and reading trajectory files back (read_trajectory).
+
+Small rolled paths (a few hundred samples) keep this file fast; everything is headless (Agg).
+"""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import ompl_rolling as orl
+from ompl_rolling import visualize
+from ompl_rolling.errors import InvalidInputError
+from ompl_rolling.geometry.surface import ChartDomain, Ellipsoid, ParametricSurface
+from ompl_rolling.kinematics.pose import matrix_to_quaternion
+from ompl_rolling.task import parse_task
+from ompl_rolling.trajectory import TrajectoryData, read_trajectory, trajectory_document, write_json_atomic
+
+# Headings near π/2 roll the body along its y axis, far from the chart's poles (on body x).
+SEGMENTS = np.array([[math.pi / 2, 0.08], [math.pi / 2 + 0.8, 0.06], [math.pi / 2 - 0.6, 0.06]])
+
+
+def _files(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+def _roll(surface, start):
+    return orl.roll_polyline(surface, start, SEGMENTS)
+
+
+@pytest.fixture(scope="module")
+def ball_scene(tmp_path_factory):
+    """A ball among a box, a cylinder, a mesh, a wall and a ceiling; its trajectory file."""
+    import trimesh
+
+    folder = tmp_path_factory.mktemp("ball")
+    trimesh.creation.box(extents=[0.08, 0.08, 0.12]).export(folder / "rock.stl")
+    mapping = {
+        "object": {"shape": "sphere", "radius": 0.06},
+        "workspace": {"bounds": {"x": [-0.35, 0.4], "y": [-0.2, 0.32]}, "obstacles": [
+            {"type": "box", "center": [0.25, -0.1, 0.05], "size": [0.1, 0.08, 0.1], "yaw": 0.4},
+            {"type": "cylinder", "center": [-0.27, 0.2, 0.1], "radius": 0.04, "height": 0.2},
+            {"type": "mesh", "file": "rock.stl", "position": [0.27, 0.22, 0.06], "yaw": 0.3},
+            {"type": "halfspace", "normal": [0, 1, 0], "offset": 0.36},
+            {"type": "halfspace", "normal": [0, 0, 1], "offset": 0.3},
+            {"type": "box", "center": [0.1, -0.15, 0.25], "size": [0.1, 0.05, 0.05]},  # overhead
+        ]},
+        "start": {"orientation": [0, 0, 0, 1], "contact": [0.0, 0.0]},
+        "goal": {"orientation": [0, 0, 0, 1], "contact": [0.0, 0.1]},  # replaced below
+    }
+    start_task = parse_task(mapping, base_dir=folder)
+    path = _roll(start_task.surface, start_task.start)
+    R, _ = path.poses()
+    mapping["goal"] = {"orientation": matrix_to_quaternion(R[-1]).tolist(), "contact": path.x[-1].tolist()}
+    task = parse_task(mapping, base_dir=folder, source=str(folder / "ball.yaml"))
+    document = trajectory_document(path, SEGMENTS, status="exact",
+                                   final_error={"position": 1e-12, "orientation": 2e-12},
+                                   stats={"rolled_length": float(path.s[-1]), "maneuvers": 3, "planning_time": 0.5})
+    traj_file = write_json_atomic(document, folder / "trajectory.json")
+    return task, path, traj_file
+
+
+@pytest.fixture(scope="module")
+def ellipsoid_file(tmp_path_factory):
+    """A triaxial ellipsoid rolled in free space (no task)."""
+    surface = Ellipsoid((0.06, 0.045, 0.03))
+    start = orl.RollingState.of(surface.support_chart([0.0, 0.0, -1.0]), [0.0, 0.0], 0.3)
+    path = _roll(surface, start)
+    document = trajectory_document(path, SEGMENTS, status="approximate")
+    return write_json_atomic(document, tmp_path_factory.mktemp("ellipsoid") / "trajectory.json")
+
+
+def _assert_picture(image, size=None):
+    assert image.size[0] > 50 and image.size[1] > 50
+    if size is not None:
+        assert image.size == size
+    colours = image.convert("RGB").getcolors(maxcolors=1 << 20)
+    assert colours is not None and len(colours) > 20  # not one colour: there is a picture
+
+
+# --------------------------------------------------------------------------- read_trajectory
+
+def test_read_trajectory_round_trips_the_document(ball_scene):
+    task, path, traj_file = ball_scene
+    traj = read_trajectory(traj_file)
+    R, t = path.poses()
+    assert isinstance(traj, TrajectoryData) and len(traj) == len(path.s)
+    np.testing.assert_allclose(traj.R, R, atol=1e-12)
+    np.testing.assert_allclose(traj.t, t, atol=1e-15)
+    np.testing.assert_allclose(traj.contact, path.x, atol=1e-15)
+    np.testing.assert_allclose(traj.u, path.u, atol=1e-15)
+    np.testing.assert_allclose(traj.psi, path.psi, atol=1e-15)
+    np.testing.assert_allclose(traj.s, path.s, atol=1e-15)
+    np.testing.assert_allclose(traj.segments, SEGMENTS, atol=1e-15)
+    assert traj.status == "exact" and traj.final_error == {"position": 1e-12, "orientation": 2e-12}
+    assert traj.stats["maneuvers"] == 3 and traj.object == {"shape": "sphere", "radius": 0.06}
+    assert traj.source == str(traj_file)
+    assert traj.poses()[0] is traj.R and traj.x is traj.contact
+
+
+def test_read_trajectory_keeps_arc_curvatures(tmp_path, ball_scene):
+    document = json.loads(ball_scene[2].read_text())
+    document["segments"] = [{"heading": 0.1, "length": 0.2}, {"heading": 0.3, "length": 0.1, "curvature": 5.0}]
+    (tmp_path / "arcs.json").write_text(json.dumps(document))
+    np.testing.assert_array_equal(read_trajectory(tmp_path / "arcs.json").segments, [[0.1, 0.2, 0.0], [0.3, 0.1, 5.0]])
+
+
+@pytest.mark.parametrize("edit, reason", [
+    (None, "no such file"),
+    ("{not json", "not valid JSON"),
+    ([1, 2], "expected a JSON object"),
+    ({"format": "other"}, "not a trajectory file"),
+    ({"samples": []}, "no samples"),
+    ({"drop": "quaternion"}, "'quaternion'"),
+    ({"sample0": {"position": [0.0, 0.0]}}, "'position' must be a list of 3 numbers"),
+    ({"sample0": {"psi": float("nan")}}, "'psi' has non-finite values"),
+    ({"sample0": {"contact": ["a", 0.0]}}, "'contact' must be a list of 2 numbers"),
+    ({"sample0": {"s": [1.0]}}, "'s' must be a number"),
+    ({"sample0": {"quaternion": [0.0, 0.0, 0.0, 0.0]}}, "zero-length quaternion"),
+    ({"segments": [{"heading": 1.0}]}, "heading and a length"),
+    ({"stats": [1]}, "'stats' must be a JSON object"),
+])
+def test_read_trajectory_refuses_bad_files(tmp_path, ball_scene, edit, reason):
+    target = tmp_path / "bad.json"
+    if isinstance(edit, str):
+        target.write_text(edit)
+    elif isinstance(edit, list):
+        target.write_text(json.dumps(edit))
+    elif isinstance(edit, dict):
+        document = json.loads(ball_scene[2].read_text())
+        if "drop" in edit:
+            del document["samples"][5][edit["drop"]]
+        elif "sample0" in edit:
+            document["samples"][0].update(edit["sample0"])
+        else:
+            document.update(edit)
+        target.write_text(json.dumps(document))
+    with pytest.raises(InvalidInputError, match=reason) as info:
+        read_trajectory(target)
+    assert info.value.field == "trajectory" and info.value.value == str(target)
+
+
+# --------------------------------------------------------------------------- geometry helpers
+
+def _area(p):
+    return 0.5 * abs(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1)))
+
+
+def test_silhouettes_and_resting_poses_are_exact_for_ellipsoids():
+    body = visualize._BodyModel(Ellipsoid((0.12, 0.09, 0.06)))
+    rng = np.random.default_rng(3)
+    R = orl.quaternion_to_matrix(rng.normal(size=4))
+    t = np.array([0.3, -0.2, 0.1])
+    fine = visualize._BodyModel(Ellipsoid((0.12, 0.09, 0.06)), subdivisions=5)
+    for view in (visualize.TOP, visualize.SIDE):
+        exact = visualize._hull2d(body.silhouette(R, t, view, n=2000))
+        sampled = visualize._hull2d(view.project(fine.vertices @ R.T + t))
+        assert _area(sampled) == pytest.approx(_area(exact), rel=2e-3)
+        assert _area(sampled) <= _area(exact) * (1 + 1e-9)  # the mesh is inscribed
+    from ompl_rolling.kinematics.pose import resting_translation
+    np.testing.assert_allclose(body.resting_translation(R, [0.2, 0.1]),
+                               resting_translation(Ellipsoid((0.12, 0.09, 0.06)), R, [0.2, 0.1]), atol=1e-12)
+
+
+def _ellipsoid_chart(u1, u2):
+    return 0.12 * math.cos(u1), 0.09 * math.sin(u1) * math.cos(u2), 0.06 * math.sin(u1) * math.sin(u2)
+
+
+@pytest.fixture(scope="module")
+def parametric():
+    """A user surface (the triaxial ellipsoid, as a chart): drawn from its mesh, not exactly."""
+    return ParametricSurface(_ellipsoid_chart, ChartDomain((0.02, -math.pi), (math.pi - 0.02, math.pi), (False, True)))
+
+
+def test_parametric_body_outline_is_the_hull_of_its_samples(parametric):
+    body = visualize._BodyModel(parametric)
+    exact = visualize._BodyModel(Ellipsoid((0.12, 0.09, 0.06)))
+    assert body.axes is None and body.mesh.is_watertight
+    outline = body.silhouette(np.eye(3), np.zeros(3), visualize.TOP)
+    extent = outline.max(axis=0) - outline.min(axis=0)
+    np.testing.assert_allclose(extent, [0.24, 0.18], rtol=2e-3)
+    assert _area(outline) == pytest.approx(math.pi * 0.12 * 0.09, rel=5e-3)
+    polys, colours = body.shaded(np.eye(3), np.zeros(3), visualize.TOP)
+    assert len(polys) == len(colours) > 100 and np.all((0 <= colours) & (colours <= 1))
+    assert exact.size == pytest.approx(body.size, rel=1e-3)
+    R = orl.quaternion_to_matrix([0.3, -0.2, 0.1, 0.9])
+    approx, truth = body.resting_translation(R, [0.0, 0.0]), exact.resting_translation(R, [0.0, 0.0])
+    assert abs(approx[2] - truth[2]) < 2e-4 and np.linalg.norm(approx[:2] - truth[:2]) < 6e-3
+
+
+def test_halfplane_clipping():
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    half = visualize._clip_halfplane(square, np.array([1.0, 0.0]), 0.25)
+    assert half[:, 0].min() == pytest.approx(0.25) and len(half) == 4
+    assert len(visualize._clip_halfplane(square, np.array([1.0, 0.0]), 2.0)) == 0
+
+
+# --------------------------------------------------------------------------- still pictures
+
+def test_summary_png(tmp_path, ball_scene):
+    task, _, traj_file = ball_scene
+    traj = read_trajectory(traj_file)
+    figure = visualize.summary_figure(task, traj)
+    w, h = figure.get_size_inches()
+    out = visualize.save_summary(task, traj, tmp_path / "plan.png", dpi=60)
+    assert out == tmp_path / "plan.png" and _files(tmp_path) == ["plan.png"]  # no temporary left
+    with Image.open(out) as image:
+        _assert_picture(image, (round(w * 60), round(h * 60)))
+    title = figure.texts[0].get_text() if figure.texts else figure._suptitle.get_text()
+    assert "exact" in title and "3 maneuvers" in title and "rolled" in title
+
+
+def test_summary_without_a_task_and_from_other_inputs(tmp_path, ellipsoid_file):
+    # The object from the trajectory file; a path, a TrajectoryData and a RolledPath all work.
+    visualize.save_summary(None, ellipsoid_file, tmp_path / "a.png", dpi=40)
+    with Image.open(tmp_path / "a.png") as image:
+        _assert_picture(image)
+    surface = Ellipsoid((0.06, 0.045, 0.03))
+    path = _roll(surface, orl.RollingState.of(surface.support_chart([0.0, 0.0, -1.0]), [0.0, 0.0], 0.0))
+    fig = visualize.summary_figure(None, path, instants=3)
+    assert len(fig.axes) >= 5
+    with pytest.raises(InvalidInputError, match="trajectory"):
+        visualize.summary_figure(None, 42)
+
+
+def test_parametric_object_needs_its_task(tmp_path, ball_scene, parametric):
+    task, _, traj_file = ball_scene
+    document = json.loads(traj_file.read_text())
+    document["object"] = {"shape": "parametric", "name": "blob"}
+    (tmp_path / "p.json").write_text(json.dumps(document))
+    with pytest.raises(InvalidInputError, match="give the task"):
+        visualize.summary_figure(None, tmp_path / "p.json")
+    custom = dataclasses.replace(task, surface=parametric)  # any shape will do for the drawing
+    visualize.save_summary(custom, tmp_path / "p.json", tmp_path / "p.png", dpi=40)
+    visualize.animate(custom, tmp_path / "p.json", tmp_path / "p.gif", frames=3, dpi=30, width=5)
+    with Image.open(tmp_path / "p.png") as image:
+        _assert_picture(image)
+    with Image.open(tmp_path / "p.gif") as image:
+        assert image.n_frames == 3
+
+
+# --------------------------------------------------------------------------- animations
+
+def test_gif(tmp_path, ball_scene):
+    task, _, traj_file = ball_scene
+    calls = []
+    out = visualize.animate(task, traj_file, tmp_path / "plan.gif", frames=6, fps=10, dpi=40, width=6,
+                            progress=lambda i, n: calls.append((i, n)))
+    assert calls == [(i, 6) for i in range(1, 7)]
+    assert _files(tmp_path) == ["plan.gif"]
+    with Image.open(out) as image:
+        assert image.n_frames == 6 and image.size[0] == 240 and image.size[1] % 2 == 0
+        assert image.info["duration"] == 100
+        image.seek(0)
+        first = np.asarray(image.convert("RGB"))
+        _assert_picture(image)
+        image.seek(5)
+        last = np.asarray(image.convert("RGB"))
+    assert np.mean(np.any(first != last, axis=-1)) > 0.002  # the body moved, the trace grew
+
+
+def test_gif_without_obstacles_and_frame_counts(tmp_path, ellipsoid_file):
+    out = visualize.animate(None, ellipsoid_file, tmp_path / "e.gif", duration=0.4, fps=10, dpi=30, width=5)
+    with Image.open(out) as image:
+        assert image.n_frames == 4
+    with pytest.raises(InvalidInputError, match="not both"):
+        visualize.animate(None, ellipsoid_file, tmp_path / "x.gif", frames=3, duration=1.0)
+    for bad in ({"frames": 0}, {"frames": 2.5}, {"duration": -1.0}, {"fps": 0}):
+        with pytest.raises(InvalidInputError):
+            visualize.animate(None, ellipsoid_file, tmp_path / "x.gif", **bad)
+    assert _files(tmp_path) == ["e.gif"]
+    assert visualize._frame_count(10, 20, None, None) == 10  # never more frames than samples
+    assert visualize._frame_count(10**6, 20, None, None) == visualize.DEFAULT_FRAMES
+
+
+def test_mp4_needs_ffmpeg(tmp_path, ball_scene, monkeypatch):
+    import matplotlib.animation
+
+    task, _, traj_file = ball_scene
+    monkeypatch.setattr(matplotlib.animation.writers, "is_available", lambda name: False)
+    with pytest.raises(InvalidInputError, match="mp4 needs ffmpeg, which is not installed; write .gif") as info:
+        visualize.animate(task, traj_file, tmp_path / "plan.mp4")
+    assert info.value.field == "output"
+    assert _files(tmp_path) == []
+
+
+FAKE_FFMPEG = """#!{python}
+import sys
+args = sys.argv[1:]
+width, height = map(int, args[args.index("-s") + 1].split("x"))
+data = sys.stdin.buffer.read()
+if {fail}:
+    sys.stderr.write("Unknown encoder 'libx264'\\n")
+    sys.exit(1)
+assert width % 2 == 0 and height % 2 == 0 and len(data) % (width * height * 3) == 0
+open(args[-1], "w").write(f"{{len(data) // (width * height * 3)}} frames {{width}}x{{height}}")
+"""
+
+
+@pytest.mark.parametrize("fail", [False, True])
+def test_mp4_pipes_frames_to_ffmpeg(tmp_path, ball_scene, monkeypatch, fail):
+    import sys
+
+    import matplotlib
+    import matplotlib.animation
+
+    task, _, traj_file = ball_scene
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text(FAKE_FFMPEG.format(python=sys.executable, fail=fail))
+    fake.chmod(0o755)
+    monkeypatch.setitem(matplotlib.rcParams, "animation.ffmpeg_path", str(fake))
+    monkeypatch.setattr(matplotlib.animation.writers, "is_available", lambda name: name == "ffmpeg")
+    out = tmp_path / "out" / "plan.mp4"
+    if fail:
+        with pytest.raises(OSError, match="ffmpeg failed: Unknown encoder"):
+            visualize.animate(task, traj_file, out, frames=3, dpi=41, width=5)
+        assert _files(out.parent) == []
+    else:
+        visualize.animate(task, traj_file, out, frames=3, dpi=41, width=5)
+        assert _files(out.parent) == ["plan.mp4"]
+        frames, size = out.read_text().split(" frames ")
+        assert frames == "3" and size.startswith("204x")  # 5 in × 41 dpi = 205 px: cropped to even
+
+
+def test_mp4_with_ffmpeg(tmp_path, ball_scene):
+    import matplotlib.animation
+
+    if not matplotlib.animation.writers.is_available("ffmpeg"):
+        pytest.skip("ffmpeg is not installed")
+    task, _, traj_file = ball_scene
+    out = visualize.animate(task, traj_file, tmp_path / "plan.mp4", frames=4, dpi=40, width=6)
+    assert out.stat().st_size > 1000 and _files(tmp_path) == ["plan.mp4"]
+
+
+def test_unknown_suffixes(tmp_path, ball_scene):
+    task, _, traj_file = ball_scene
+    calls = [(visualize.save_summary, "a.jpg", "png"), (visualize.animate, "a.avi", ".gif or .mp4"),
+             (visualize.export_glb, "a.gltf", ".glb"), (visualize.render, "a.txt", ".png")]
+    for function, name, expected in calls:
+        with pytest.raises(InvalidInputError, match=expected) as info:
+            function(task, traj_file, tmp_path / name)
+        assert info.value.field == "output" and info.value.value == str(tmp_path / name)
+    assert _files(tmp_path) == []
+
+
+def test_render_dispatches_by_suffix(tmp_path, ellipsoid_file):
+    visualize.render(None, ellipsoid_file, tmp_path / "a.png", dpi=30)
+    visualize.render(None, ellipsoid_file, tmp_path / "a.gif", frames=2, dpi=30, width=5)
+    visualize.render(None, ellipsoid_file, tmp_path / "a.glb", frames=2)
+    assert _files(tmp_path) == ["a.gif", "a.glb", "a.png"]
+
+
+# --------------------------------------------------------------------------- 3-D scene
+
+def test_glb_reloads_with_the_expected_geometry(tmp_path, ball_scene):
+    import trimesh
+
+    task, path, traj_file = ball_scene
+    out = visualize.export_glb(task, traj_file, tmp_path / "plan.glb", frames=4)
+    assert _files(tmp_path) == ["plan.glb"]
+    scene = trimesh.load(out)
+    assert isinstance(scene, trimesh.Scene)
+    obstacles = set(task.world.names)
+    assert set(scene.geometry) == {"floor", "body", "goal", "trace_plane", "trace_object"} | obstacles
+    nodes = scene.graph.nodes_geometry
+    assert len(nodes) == 1 + len(obstacles) + 4 + 1 + 2
+    assert {f"body_{j:02d}" for j in range(4)} <= set(nodes)
+    # Node transforms: glTF's y-up root, then the body's pose (body to world).
+    R, t = path.poses()
+    T, geometry = scene.graph["body_03"]
+    assert geometry == "body"
+    pose = np.linalg.inv(visualize._Z_UP_TO_Y_UP) @ T
+    np.testing.assert_allclose(pose[:3, :3], R[-1], atol=1e-6)
+    np.testing.assert_allclose(pose[:3, 3], t[-1], atol=1e-6)
+    # Half-spaces are slabs clipped to the view; the wall lies beyond y = 0.36, the ceiling above 0.3.
+    world = lambda name: trimesh.transform_points(  # noqa: E731
+        scene.geometry[name].vertices, np.linalg.inv(visualize._Z_UP_TO_Y_UP) @ scene.graph[name][0])
+    wall = world(task.world.names[3])
+    ceiling = world(task.world.names[4])
+    assert wall[:, 1].min() == pytest.approx(0.36, abs=1e-6) and wall[:, 1].max() < 0.4
+    assert ceiling[:, 2].min() == pytest.approx(0.3, abs=1e-6)
+    assert wall[:, 2].max() == pytest.approx(ceiling[:, 2].max(), abs=1e-6)  # walls up to the ceiling
+    plane = world("trace_plane")
+    assert plane[:, 2].min() >= -1e-6 and plane[:, 2].max() < 0.01  # on the floor
+    assert len(scene.geometry["goal"].vertices) > 100
+
+
+def test_glb_without_a_task(tmp_path, ellipsoid_file):
+    import trimesh
+
+    scene = trimesh.load(visualize.export_glb(None, ellipsoid_file, tmp_path / "e.glb", frames=3))
+    assert set(scene.geometry) == {"floor", "body", "trace_plane", "trace_object"}
+    assert len(scene.graph.nodes_geometry) == 1 + 3 + 2
+    with pytest.raises(InvalidInputError, match="frames"):
+        visualize.export_glb(None, ellipsoid_file, tmp_path / "x.glb", frames=0)
