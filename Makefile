@@ -13,13 +13,13 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
-# The paper's corridor: plan, verify, write out/corridor/trajectory.json and corridor.png.
+# The paper's corridor: plan, verify, write out/corridor/trajectory.json, corridor.png and corridor.gif.
 demo: $(STAMP)
 	$(PY) examples/corridor.py --out out/corridor
 	$(VENV)/bin/ompl-rolling verify out/corridor/trajectory.json --task configs/corridor.yaml
 
 # Speed and accuracy of the geometry, the local planner and planning; then the planner
-# comparison on configs/bench (report: benchmarks/results/comparison/report.md; ~25 min on 2 cores).
+# comparison on configs/bench (report: benchmarks/results/comparison/report.md; about 20 min on 2 cores).
 bench: $(STAMP)
 	$(PY) benchmarks/bench_geometry.py --out benchmarks/results/geometry.json
 	$(PY) benchmarks/bench_local.py --out benchmarks/results/local.json

@@ -13,7 +13,6 @@ Run: ``make bench`` (writes benchmarks/results/geometry.json and .md).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import platform
 import statistics

@@ -10,7 +10,6 @@ Run: ``make bench`` (writes benchmarks/results/planning.json and .md).
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 from pathlib import Path
 

@@ -39,7 +39,7 @@ def task_text(obj: str, rng, index: int) -> str:
             f"start: {{orientation: {random_quaternion(rng)}, contact: {fmt(start)}}}\n"
             f"goal: {{orientation: {random_quaternion(rng)}, contact: {fmt(goal)}}}\n"
             "tolerance: {position: 1.0e-3, orientation: 1.0e-3}\n"
-            f"planner: {{global: RRTConnect, time: 5.0, seed: {index}}}\n")
+            f"planner: {{global: RRTConnect, time: 4.0, seed: {index + 1}}}\n")
 
 
 def main(argv=None) -> int:

@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     report = setup.verify(plan)                # first principles: rolling, no slip or spin, obstacles, goal
     print(report.summary().splitlines()[0])
     plan.save(args.out / "trajectory.json")    # the trajectory format: segments and dense poses
-    setup.save_summary(plan, args.out / "summary.png")
+    setup.render(plan, args.out / "summary.png")    # or .gif, .mp4 (animations), .glb (3-D scene)
     print(f"wrote {args.out / 'trajectory.json'} and {args.out / 'summary.png'}")
     return 0 if plan.status == "exact" and report.ok else 1
 

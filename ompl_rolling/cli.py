@@ -1,8 +1,9 @@
-"""Command line: ``ompl-rolling plan | verify | info``.
+"""Command line: ``ompl-rolling plan | verify | animate | bench | info`` (``--help`` on each).
 
-Exit codes: 0 success; 1 a trajectory that fails verification; 2 bad input (one
-line naming the field and the value); 3 planning ran out of time (the best
-trajectory is still written, marked approximate).
+Exit codes: 0 success; 1 a trajectory that fails verification (``bench``: a motion that
+failed the verifier, or a run that raised); 2 bad input (one line naming the field and the
+value); 3 planning stopped before the goal (time limit or Ctrl-C: the best trajectory is still
+written, marked approximate), or a benchmark interrupted (the finished runs are written).
 """
 
 from __future__ import annotations
@@ -50,7 +51,14 @@ def _plan(args) -> int:
         raise InvalidInputError("--time", args.time, "expected a finite number of seconds > 0")
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         raise InvalidInputError("--seed", args.seed, "expected an integer from 0 to 2**64 - 1")
-    figure = None if args.no_figure else (args.figure or args.out.with_suffix(".png"))
+    from .visualize import FIGURE_SUFFIXES
+
+    figure = None if args.no_figure else (args.figure or args.out.with_name(args.out.stem + ".summary.png"))
+    if figure is not None and figure.suffix.lower() not in FIGURE_SUFFIXES:
+        raise InvalidInputError("--figure", str(figure), f"expected {', '.join(FIGURE_SUFFIXES)} "
+                                "(animations: ompl-rolling animate)")
+    if figure is not None and figure.resolve() == args.out.resolve():
+        raise InvalidInputError("--figure", str(figure), "is the trajectory file (--out)")
     for field, out in (("--out", args.out), ("--figure", figure)):
         if out is None:
             continue
@@ -62,12 +70,12 @@ def _plan(args) -> int:
         if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
             raise InvalidInputError(field, str(out), f"cannot write there: {folder} is not a writable folder")
 
-    from .planning import RollingSetup, available_global_planners
+    from .planning import RollingSetup
+    from .planning.planner import check_global_planner
     from .task import load_task
 
-    if args.planner is not None and args.planner not in available_global_planners():
-        raise InvalidInputError("--planner", args.planner,
-                                f"unknown planner; available: {', '.join(available_global_planners())}")
+    if args.planner is not None:
+        check_global_planner(args.planner, "--planner")
     task = load_task(args.task)
     time_limit = args.time if args.time is not None else task.planner.time
     seed = args.seed if args.seed is not None else task.planner.seed
@@ -150,9 +158,15 @@ def _animate(args) -> int:
     from .errors import InvalidInputError
     from .task import load_task
     from .trajectory import read_trajectory
-    from .visualize import ANIMATION_SUFFIXES, SCENE_SUFFIXES, render
+    from .visualize import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, SCENE_SUFFIXES, render
 
     suffix = args.output.suffix.lower()
+    for field, value in (("--fps", args.fps), ("--frames", args.frames)):
+        if value is not None and not value > 0:
+            raise InvalidInputError(field, value, "expected a positive number")
+    if suffix not in FIGURE_SUFFIXES + ANIMATION_SUFFIXES + SCENE_SUFFIXES:
+        raise InvalidInputError("--output", str(args.output),
+                                "expected " + ", ".join(FIGURE_SUFFIXES + ANIMATION_SUFFIXES + SCENE_SUFFIXES))
     if args.fps is not None and suffix not in ANIMATION_SUFFIXES:
         raise InvalidInputError("--fps", args.fps, f"only for animations ({', '.join(ANIMATION_SUFFIXES)})")
     if args.frames is not None and suffix not in ANIMATION_SUFFIXES + SCENE_SUFFIXES:
@@ -186,10 +200,13 @@ def _bench(args) -> int:
     from .benchmark import check_planner_names, compared_planners, run_benchmark, task_specs
     from .benchmark.report import markdown_table
     from .benchmark.runner import check_run_options
+    from .errors import InvalidInputError
     from .trajectory import jsonable
 
     planners = check_planner_names(args.planners.split(",")) if args.planners else list(compared_planners())
     check_run_options(args.jobs, args.backend)
+    if args.scheduler is not None and args.backend != "dask":
+        raise InvalidInputError("--scheduler", args.scheduler, "needs --backend dask")
     specs = task_specs(args.tasks, planners, runs=args.runs, set_runs=args.set_runs, time_limit=args.time)
     bar = tqdm(total=len(specs), unit="run", desc="benchmark", disable=args.quiet or args.json, file=sys.stderr)
 
@@ -209,8 +226,10 @@ def _bench(args) -> int:
         print(markdown_table(outcome.rows))
         print(f"{'' if outcome.complete else 'interrupted: '}{len(outcome.records)} of {len(specs)} runs; "
               f"wrote {outcome.report} and {outcome.database}")
-    if unverified:
-        print(f"ompl-rolling: {unverified} motions failed the verifier", file=sys.stderr)
+    errors = sum(r.status == "error" for r in outcome.records)
+    if unverified or errors:
+        print(f"ompl-rolling: {unverified} motions failed the verifier, {errors} runs raised (see the report)",
+              file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK if outcome.complete else EXIT_APPROXIMATE
 
@@ -226,7 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--time", type=float, help="time limit in seconds (default: the task's)")
     plan.add_argument("--seed", type=int, help="random seed (default: the task's)")
     plan.add_argument("--planner", help="OMPL global planner (default: the task's; see `ompl-rolling info`)")
-    plan.add_argument("--figure", type=Path, help="summary picture to write (default: the trajectory's name, .png)")
+    plan.add_argument("--figure", type=Path, help="summary picture to write, .png/.svg/.pdf (default: TRAJ.summary.png)")
     plan.add_argument("--no-figure", action="store_true", help="write no picture")
     verify = sub.add_parser("verify", help="check a trajectory from first principles")
     verify.add_argument("trajectory", type=Path, help="trajectory file (JSON)")

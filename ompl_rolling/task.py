@@ -541,14 +541,13 @@ class _Parser:
 
     def planner(self, raw, surface: Surface) -> PlannerOptions:
         m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step"))
-        from .planning.planner import available_global_planners  # imports OMPL, compiles nothing
+        from .planning.planner import available_global_planners, unknown_planner_reason  # compiles nothing
 
         name = m.get("global", DEFAULT_GLOBAL_PLANNER)
         if not isinstance(name, str) or not name.strip():
             raise self.error("planner.global", name, "expected the name of an OMPL geometric planner")
         if name.strip() not in available_global_planners():
-            raise self.error("planner.global", name,
-                             f"unknown planner; available: {', '.join(available_global_planners())}")
+            raise self.error("planner.global", name, unknown_planner_reason())
         time = self.num("planner.time", m.get("time", DEFAULT_TIME), positive=True)
         seed = m.get("seed", 0)
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:

@@ -5,10 +5,12 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .errors import InvalidInputError
 from .kinematics.pose import matrix_to_quaternion
 from .kinematics.rolling import RolledPath
 
@@ -102,10 +104,6 @@ def save_figure_atomic(figure, destination, **savefig_options) -> Path:
 
 # --------------------------------------------------------------------------- reading
 
-from dataclasses import dataclass, field  # noqa: E402  (appended section: reading trajectories)
-
-from .errors import InvalidInputError  # noqa: E402
-
 
 @dataclass(frozen=True, eq=False)
 class TrajectoryData:
@@ -176,6 +174,8 @@ def read_trajectory(path) -> TrajectoryData:
         raise bad(f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise bad(f"cannot read the file ({type(exc).__name__}: {exc})") from None
+    except RecursionError:
+        raise bad("not a trajectory file: JSON nested too deeply") from None
     if not isinstance(document, dict):
         raise bad(f"expected a JSON object with format {FORMAT!r}")
     if document.get("format") != FORMAT:
@@ -189,7 +189,7 @@ def read_trajectory(path) -> TrajectoryData:
             values = np.array([sample[key] for sample in samples], dtype=float)
         except (KeyError, TypeError) as exc:
             raise bad(f"every sample needs {key!r} ({type(exc).__name__}: {exc})") from None
-        except ValueError:
+        except (ValueError, OverflowError):  # not numbers; integers too large for a float
             values = None
         shape = (len(samples),) if width is None else (len(samples), width)
         if values is None or values.shape != shape:
@@ -208,7 +208,7 @@ def read_trajectory(path) -> TrajectoryData:
             raise ValueError
         s, t, q, contact, u, psi = (table[:, 0], table[:, 1:4], table[:, 4:8], table[:, 8:10], table[:, 10:12],
                                     table[:, 12])
-    except (KeyError, TypeError, ValueError):
+    except (KeyError, TypeError, ValueError, OverflowError):
         s = column("s", None)
         t = column("position", 3)
         q = column("quaternion", 4)

@@ -2,8 +2,13 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from ompl_rolling.geometry.surface import Ellipsoid, Sphere
+
+# Property-based tests draw the same examples on every run: a failure reproduces, CI is stable.
+settings.register_profile("reproducible", derandomize=True)
+settings.load_profile("reproducible")
 
 #: The paper's oblate spheroid (principal axes 30, 30, 20 cm) and a triaxial ellipsoid.
 PAPER_SPHEROID = (0.15, 0.15, 0.10)

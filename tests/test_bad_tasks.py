@@ -363,8 +363,10 @@ def test_cli_task_file_that_is_a_folder(tmp_path, capsys):
 
 @pytest.mark.parametrize("content", ["", "not json {", '{"samples": "abc"}', '{"format": "x"}',
                                      '{"samples": [{"s": 0, "position": [0, 0, 0.1], "quaternion": [0, 0, 0, 0], '
-                                     '"contact": [0, 0]}]}', b"\xff\xfe garbage"],
-                         ids=["empty", "not-json", "samples-string", "no-samples", "zero-quaternion", "not-utf8"])
+                                     '"contact": [0, 0]}]}', b"\xff\xfe garbage", "[" * 100_000 + "]" * 100_000,
+                                     '{"format": "ompl_rolling/trajectory-1", "samples": [{"s": 1' + "0" * 400 + '}]}'],
+                         ids=["empty", "not-json", "samples-string", "no-samples", "zero-quaternion", "not-utf8",
+                              "nested-too-deeply", "huge-integer"])
 def test_cli_verify_unreadable_trajectory(content, good_task, tmp_path, capsys):
     trajectory = tmp_path / "t.json"
     trajectory.write_bytes(content if isinstance(content, bytes) else content.encode())

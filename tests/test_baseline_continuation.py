@@ -101,7 +101,7 @@ def test_bad_parameters(sphere):
         ContinuationPlanner(sphere, segments=6, modes=3)
     with pytest.raises(InvalidInputError, match="loop_mode"):
         ContinuationPlanner(sphere, modes=2, loop_mode=3)
-    with pytest.raises(InvalidInputError, match=r"planner.local.method: expected one of"):
+    with pytest.raises(InvalidInputError, match=r"local_method: expected one of"):
         SteeringOptions(neighbourhood=0.1, local_method="newton")
 
 

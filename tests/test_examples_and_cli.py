@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from ompl_rolling.cli import main as cli_main
 
@@ -141,7 +142,7 @@ def test_simple_setup_example_plans_verifies_and_draws(tmp_path, capsys):
 
 
 def test_compare_planners_example_writes_a_report(tmp_path, capsys):
-    assert load_script("examples/compare_planners.py").main(["--out", str(tmp_path), "--time", "2"]) == 0
+    assert load_script("examples/compare_planners.py").main(["--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
     assert "| free_sphere | LocalLocal-pair | 2/2 |" in report and "control-RRT" in report
     assert (tmp_path / "benchmark.db").stat().st_size > 10_000
@@ -174,3 +175,27 @@ def test_corridor_example_plans_verifies_and_draws(tmp_path, capsys):
         assert png.size[0] > 1000 and len(png.getcolors(1 << 20) or []) > 50  # a picture, not a blank
     with Image.open(tmp_path / "corridor.gif") as gif:
         assert gif.n_frames > 50
+
+
+def test_custom_surface_example_plans_exactly_and_verifies(tmp_path, capsys):
+    """A user-defined egg planned past two boxes and verified with a ChartBody."""
+    assert load_script("examples/custom_surface.py").main(["--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("egg ") and "exact:" in out and "trajectory verification: OK (10 checks)" in out
+    doc = json.loads((tmp_path / "trajectory.json").read_text())
+    assert doc["status"] == "exact"
+    assert doc["final_error"]["position"] <= 1e-3 and doc["final_error"]["orientation"] <= 1e-3
+    assert len(doc["samples"]) > 1000
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--figure", "x.gif"], "--figure: expected .png, .svg, .pdf (animations: ompl-rolling animate)"),
+    (["--figure", "{out}"], "--figure: is the trajectory file (--out)"),
+])
+def test_cli_plan_refuses_a_bad_figure_before_planning(argv, message, tmp_path, capsys):
+    out = tmp_path / "t.png"
+    argv = [a.replace("{out}", str(out)) for a in argv]
+    assert cli_main(["plan", str(ROOT / "configs" / "corridor.yaml"), "--out", str(out), *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+    assert not out.exists()

@@ -89,6 +89,7 @@ class ControlPlannerOptions:
     clearance: float = 0.0
     goal_threshold: float | None = None
     max_propagations: int | None = None
+    sparse_solution_path: bool = False  # as RollingPlannerOptions.sparse_solution_path
 
     def __post_init__(self):
         if self.planner not in CONTROL_PLANNERS:
@@ -363,13 +364,19 @@ class ControlBaselinePlanner(ob.Planner):
         return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION if exact else ob.PlannerStatus.APPROXIMATE_SOLUTION)
 
     def _add_ompl_path(self, pdef) -> None:
-        """The dense samples as a geometric path of the outer problem definition."""
+        """The dense samples (or, ``sparse_solution_path``, the segment ends) as a geometric path
+        of the outer problem definition."""
+        from ..planning.planner import sparse_solution_path
         si, plan = self.si, self.result
-        path = og.PathGeometric(si)
-        state = si.allocState()
-        for u, x, psi in zip(plan.u, plan.x, plan.psi):
-            self.rolling_space.write(state, RollingState(u, x, psi))
-            path.append(state)  # appends a copy
+        if self.options.sparse_solution_path:
+            sparse = sparse_solution_path(si, self.rolling_space, plan)
+            path, state = sparse.path, sparse.state
+        else:
+            path = og.PathGeometric(si)
+            state = si.allocState()
+            for u, x, psi in zip(plan.u, plan.x, plan.psi):
+                self.rolling_space.write(state, RollingState(u, x, psi))
+                path.append(state)  # appends a copy
         goal = si.allocState()
         self.rolling_space.write(goal, self.problem.goal)
         pdef.addSolutionPath(path, plan.status != "exact", float(si.distance(state, goal)), self.getName())

@@ -27,7 +27,8 @@ def _rolling_planner(name: str, **steering):
         from ..planning.planner import RollingPlanner, default_global_time
         options = setup.options
         options = dataclasses.replace(options, steering=dataclasses.replace(options.steering, **steering),
-                                      global_time=options.global_time or default_global_time(time))
+                                      global_time=options.global_time or default_global_time(time),
+                                      sparse_solution_path=True)
         return RollingPlanner(setup.si, setup.rolling_space, setup.problem, options, name=name)
     return make
 
@@ -36,7 +37,8 @@ def _control_planner(kind: str):
     def make(setup, time: float):
         from ..baselines.control import ControlBaselinePlanner, ControlPlannerOptions
         return ControlBaselinePlanner(setup.si, setup.rolling_space, setup.problem,
-                                      ControlPlannerOptions(planner=kind), name=f"control-{kind}")
+                                      ControlPlannerOptions(planner=kind, sparse_solution_path=True),
+                                      name=f"control-{kind}")
     return make
 
 

@@ -34,8 +34,10 @@ def summarize(records: list[dict]) -> list[dict]:
             "task": group, "planner": planner, "runs": len(runs), "exact": len(exact),
             "approximate": len(approximate),
             "failed": sum(r["status"] in ("none", "error") for r in runs),
-            # an exact status the verifier did not confirm: must never happen
-            "unverified": sum((r["status"] in ("exact", "approximate")) and not r["verified"] for r in runs),
+            # a motion that failed the verifier's rolling or collision checks, or an exact status
+            # it did not confirm: must never happen
+            "unverified": sum((r["status"] in ("exact", "approximate") and not r["verified"])
+                              or (r["status"] == "exact" and not r["exact_verified"]) for r in runs),
             "median_time": _median([r["planning_time"] for r in runs]),
             "median_time_exact": _median([r["planning_time"] for r in exact]),
             "approx_position_error": _median([r["position_error"] for r in approximate]),

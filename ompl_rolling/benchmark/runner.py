@@ -85,7 +85,7 @@ def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float |
     seeds for all). The time limit is the task's ``planner.time`` unless ``time_limit``.
     Every task is loaded first, so that a bad file is reported before anything runs.
     """
-    from ..task import load_task
+    from ..task import MAX_SEED, load_task
 
     for field, value in (("--runs", runs), ("--set-runs", set_runs)):
         if not (isinstance(value, int) and value >= 1):
@@ -94,6 +94,9 @@ def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float |
         raise InvalidInputError("--time", time_limit, "expected a positive number of seconds")
     files = discover_tasks(paths)
     names = [f.stem for f in files]
+    if len(set(names)) != len(names):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        raise InvalidInputError("tasks", twice, "two task files have the same name")
     groups = {}
     for name in names:
         match = _SET_MEMBER.match(name)
@@ -105,11 +108,11 @@ def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float |
         group = groups[name]
         count = set_runs if set_sizes[group] > 1 else runs
         limit = time_limit if time_limit is not None else task.planner.time
+        if task.planner.seed + count - 1 > MAX_SEED:
+            raise InvalidInputError("planner.seed", task.planner.seed, f"{path}: the seeds of its runs pass 2**64 - 1")
         for planner in planners:
             for k in range(count):
                 specs.append(RunSpec(str(path.resolve()), name, group, planner, k, task.planner.seed + k, limit))
-    if len(set(names)) != len(names):
-        raise InvalidInputError("tasks", paths, "two task files have the same name")
     return specs
 
 

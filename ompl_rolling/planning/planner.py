@@ -26,7 +26,7 @@ from ..kinematics.pose import rotation_angle, state_to_pose
 from ..kinematics.rolling import RollingState
 from ..local.planner import LocalTolerance
 from .result import RollingPlan, assemble_plan
-from .space import RollingSpace
+from .space import RollingSpace, wrap_angle
 from .steering import SteeringOptions, steer_along
 
 #: OMPL geometric planners this package can use for the holonomic path, by name. Not listed:
@@ -41,10 +41,19 @@ def available_global_planners() -> list[str]:
     return [name for name in GLOBAL_PLANNERS if hasattr(og, name)]
 
 
+def unknown_planner_reason() -> str:
+    return f"unknown planner; available: {', '.join(available_global_planners())}"
+
+
+def check_global_planner(name, field: str = "planner.global") -> None:
+    """An InvalidInputError naming ``field`` unless ``name`` is an available global planner."""
+    if name not in available_global_planners():
+        raise InvalidInputError(field, name, unknown_planner_reason())
+
+
 def make_global_planner(name: str, si):
     """An OMPL geometric planner by name, on ``si``."""
-    if name not in available_global_planners():
-        raise InvalidInputError("planner.global", name, f"unknown planner; available: {', '.join(available_global_planners())}")
+    check_global_planner(name)
     return getattr(og, name)(si)
 
 
@@ -93,6 +102,10 @@ class RollingPlannerOptions:
     steering : the local steering's options (neighbourhood, mode, quanta, reach).
     gamma_spacing : spacing (m, OMPL's weighted distance) of the states γ is cut into.
     max_replans : how often γ may be replanned from where the steering got stuck.
+    sparse_solution_path : give OMPL only the states at the segment ends as the solution path
+        (the dense motion stays in ``planner.result``). For ``ompl.tools.Benchmark``, which
+        checks every motion of a solution path with the holonomic validity checker and
+        computes its clearance state by state: minutes on 10⁵ samples, and meaningless here.
     progress : called with ``{"stage": "global", "replans": k}`` before each global planning
         and ``{"stage": "steering", "gamma": j, "of": n, "local_plans": k, "rolled": m}``
         after each accepted local plan (for progress bars).
@@ -104,6 +117,7 @@ class RollingPlannerOptions:
     gamma_spacing: float = 0.01
     max_replans: int = 3
     progress: Callable[[dict], None] | None = field(default=None, compare=False)
+    sparse_solution_path: bool = False
 
 
 class RollingPlanner(ob.Planner):
@@ -175,7 +189,8 @@ class RollingPlanner(ob.Planner):
 
         def accepted(plan, j, n):
             nonlocal rolled, accepted_plans
-            ompl_path.add_plan(plan)
+            if not opts.sparse_solution_path:
+                ompl_path.add_plan(plan)
             rolled += float(plan.path.s[-1])
             accepted_plans += 1
             report({"stage": "steering", "gamma": j, "of": n, "local_plans": accepted_plans, "rolled": rolled})
@@ -261,13 +276,23 @@ class RollingPlanner(ob.Planner):
         with the plan, else converted now."""
         si = self.si
         plan = self.result
-        if ompl_path is None or ompl_path.samples != len(plan.s):
+        if self.options.sparse_solution_path:
+            ompl_path = sparse_solution_path(si, self.rolling_space, plan)
+        elif ompl_path is None or ompl_path.samples != len(plan.s):
             ompl_path = _OmplPath(si, self.rolling_space.surface)
             ompl_path.add(plan.u, plan.x, plan.psi)
         goal = si.allocState()
         self.rolling_space.write(goal, self.problem.goal)
         pdef.addSolutionPath(ompl_path.path, plan.status != "exact", float(si.distance(ompl_path.state, goal)),
                              self.getName())
+
+
+def sparse_solution_path(si, rolling_space: RollingSpace, plan) -> "_OmplPath":
+    """The plan's first state and the states at its segment ends, as an OMPL path."""
+    keep = np.concatenate([[0], plan.segment_ends]) if len(plan.segments) else np.array([0])
+    path = _OmplPath(si, rolling_space.surface)
+    path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
+    return path
 
 
 class _OmplPath:
@@ -292,8 +317,7 @@ class _OmplPath:
         # it per sample). Plain columns of floats, not rows: a list per sample would set off
         # the garbage collector, which is slow in a heap the size numba leaves.
         u = self.surface.domain.wrap(u)
-        psi = np.asarray(psi, dtype=float)
-        psi = psi - 2 * math.pi * np.round(psi / (2 * math.pi))  # math.remainder(ψ, 2π)
+        psi = wrap_angle(psi)
         columns = [c.tolist() for c in (u[:, 0], u[:, 1], np.asarray(x)[:, 0], np.asarray(x)[:, 1], psi)]
         state, path = self.state, self.path
         chart, plane, angle = state[0], state[1], state[2]

@@ -76,9 +76,13 @@ class RollingSetup:
         R = np.asarray(orientation, dtype=float)
         if R.shape == (4,):
             R = quaternion_to_matrix(R, field="orientation")
-        elif R.shape != (3, 3):
-            raise InvalidInputError("orientation", orientation, "expected a quaternion [x, y, z, w] or a 3×3 matrix")
-        return RollingState.of(*contact_state(self.surface, R, np.asarray(contact, dtype=float)))
+        elif R.shape != (3, 3) or not np.all(np.isfinite(R)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) \
+                or np.linalg.det(R) < 0:
+            raise InvalidInputError("orientation", orientation, "expected a quaternion [x, y, z, w] or a rotation matrix")
+        contact = np.asarray(contact, dtype=float)
+        if contact.shape != (2,) or not np.all(np.isfinite(contact)):
+            raise InvalidInputError("contact", contact.tolist(), "expected a point [x, y] on the plane")
+        return RollingState.of(*contact_state(self.surface, R, contact))
 
     def set_start_and_goal(self, start: RollingState, goal: RollingState, *, position_tolerance: float = 1e-3,
                            orientation_tolerance: float = 1e-3) -> None:
@@ -175,7 +179,7 @@ class RollingSetup:
         R, t = plan.poses()
         return self.as_task().verify(R, t, plan.x)
 
-    def save_summary(self, plan: RollingPlan, path, **options):
+    def render(self, plan: RollingPlan, path, **options):
         """A picture of the plan: ``.png``/``.svg``/``.pdf`` a summary figure, ``.gif``/``.mp4``
         an animation, ``.glb`` a 3-D scene (see :func:`ompl_rolling.visualize.render`)."""
         from ..visualize import render

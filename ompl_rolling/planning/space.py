@@ -36,6 +36,13 @@ def seed_ompl(seed: int) -> None:
         ou.setLogLevel(previous)
 
 
+def wrap_angle(psi):
+    """ψ (scalar or array) in [-π, π), OMPL's range for SO(2)."""
+    psi = np.asarray(psi, dtype=float)
+    psi = psi - 2 * math.pi * np.round(psi / (2 * math.pi))  # math.remainder: exact inside the range
+    return np.where(psi >= math.pi, psi - 2 * math.pi, psi)
+
+
 class RollingSpace:
     """``R²(u) × R²(x) × SO(2)(ψ)`` with bounds and physical weights.
 
@@ -81,8 +88,7 @@ class RollingSpace:
         u = self.surface.domain.wrap(p.u)
         state[0][0], state[0][1] = float(u[0]), float(u[1])
         state[1][0], state[1][1] = float(p.x[0]), float(p.x[1])
-        psi = math.remainder(p.psi, 2 * math.pi)
-        state[2].value = psi - 2 * math.pi if psi >= math.pi else psi  # OMPL's SO(2) is [-π, π)
+        state[2].value = float(wrap_angle(p.psi))
 
 
 class RollingValidityChecker(ob.StateValidityChecker):

@@ -70,7 +70,7 @@ class SteeringOptions:
         if not (math.isfinite(self.neighbourhood) and self.neighbourhood > 0):
             raise InvalidInputError("planner.local.neighbourhood", self.neighbourhood, "expected a positive length")
         if self.local_method not in LOCAL_METHODS:
-            raise InvalidInputError("planner.local.method", self.local_method, f"expected one of {LOCAL_METHODS}")
+            raise InvalidInputError("local_method", self.local_method, f"expected one of {LOCAL_METHODS}")
 
 
 @dataclass

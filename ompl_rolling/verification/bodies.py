@@ -21,7 +21,9 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["ConvexBody", "EllipsoidBody", "SphereBody"]
+from ..errors import ChartDomainError, NumericalFailure
+
+__all__ = ["ChartBody", "ConvexBody", "EllipsoidBody", "SphereBody", "body_of"]
 
 
 @runtime_checkable
@@ -175,10 +177,6 @@ def body_of(surface) -> ConvexBody:
 
 
 # --------------------------------------------------------------------------- a body given by its chart
-
-from ..errors import ChartDomainError, NumericalFailure  # noqa: E402
-
-__all__ += ["ChartBody"]
 
 # Stencil offsets (in steps h per coordinate) of the chart's finite differences. The first 13
 # give fourth-order first derivatives and pure second derivatives and a second-order mixed

@@ -4,4 +4,4 @@ workspace: {bounds: {x: [-1.0, 1.0], y: [-1.0, 1.0]}}
 start: {orientation: [0.1273288, 0.2229888, 0.8676471, 0.4257368], contact: [0.0124, 0.1833]}
 goal: {orientation: [0.6815579, 0.0421191, -0.3855175, 0.6205489], contact: [0.0361, 0.4604]}
 tolerance: {position: 1.0e-3, orientation: 1.0e-3}
-planner: {global: RRTConnect, time: 5.0, seed: 13}
+planner: {global: RRTConnect, time: 4.0, seed: 14}

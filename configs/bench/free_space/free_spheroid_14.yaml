@@ -4,4 +4,4 @@ workspace: {bounds: {x: [-1.0, 1.0], y: [-1.0, 1.0]}}
 start: {orientation: [-0.7953999, 0.0677576, -0.5936892, 0.1013954], contact: [0.1900, 0.1213]}
 goal: {orientation: [-0.3596476, 0.6772202, -0.563919, 0.3066298], contact: [0.1192, 0.5306]}
 tolerance: {position: 1.0e-3, orientation: 1.0e-3}
-planner: {global: RRTConnect, time: 5.0, seed: 14}
+planner: {global: RRTConnect, time: 4.0, seed: 15}
