@@ -28,12 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 from ompl import base as ob
 from ompl import control as oc
-from ompl import geometric as og
 
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry import _kernels
 from ..geometry.development import DEFAULT_TOLERANCE, MAX_STEPS, develop
 from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_polyline
+from ..planning.planner import add_solution_path
 from ..planning.result import RollingPlan
 from ..planning.space import RollingSpace, RollingValidityChecker, seed_ompl
 from ..trajectory import MAX_CONTACT_STEP
@@ -364,22 +364,8 @@ class ControlBaselinePlanner(ob.Planner):
         return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION if exact else ob.PlannerStatus.APPROXIMATE_SOLUTION)
 
     def _add_ompl_path(self, pdef) -> None:
-        """The dense samples (or, ``sparse_solution_path``, the segment ends) as a geometric path
-        of the outer problem definition."""
-        from ..planning.planner import sparse_solution_path
-        si, plan = self.si, self.result
-        if self.options.sparse_solution_path:
-            sparse = sparse_solution_path(si, self.rolling_space, plan)
-            path, state = sparse.path, sparse.state
-        else:
-            path = og.PathGeometric(si)
-            state = si.allocState()
-            for u, x, psi in zip(plan.u, plan.x, plan.psi):
-                self.rolling_space.write(state, RollingState(u, x, psi))
-                path.append(state)  # appends a copy
-        goal = si.allocState()
-        self.rolling_space.write(goal, self.problem.goal)
-        pdef.addSolutionPath(path, plan.status != "exact", float(si.distance(state, goal)), self.getName())
+        add_solution_path(pdef, self.si, self.rolling_space, self.result, self.problem.goal, self.getName(),
+                          sparse=self.options.sparse_solution_path)
 
     def _warm_up(self) -> None:
         """Run the compiled kernels once, so that numba's compilation (seconds, once per

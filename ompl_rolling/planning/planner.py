@@ -272,27 +272,28 @@ class RollingPlanner(ob.Planner):
         return gamma, exact
 
     def _add_ompl_path(self, pdef, ompl_path: "_OmplPath | None" = None) -> None:
-        """Add the plan's samples to ``pdef`` as an OMPL path: ``ompl_path`` if it was built up
-        with the plan, else converted now."""
-        si = self.si
-        plan = self.result
-        if self.options.sparse_solution_path:
-            ompl_path = sparse_solution_path(si, self.rolling_space, plan)
-        elif ompl_path is None or ompl_path.samples != len(plan.s):
-            ompl_path = _OmplPath(si, self.rolling_space.surface)
-            ompl_path.add(plan.u, plan.x, plan.psi)
-        goal = si.allocState()
-        self.rolling_space.write(goal, self.problem.goal)
-        pdef.addSolutionPath(ompl_path.path, plan.status != "exact", float(si.distance(ompl_path.state, goal)),
-                             self.getName())
+        """Add the plan to ``pdef`` as an OMPL path: ``ompl_path`` if it was built up with the
+        plan, else converted now."""
+        add_solution_path(pdef, self.si, self.rolling_space, self.result, self.problem.goal, self.getName(),
+                          sparse=self.options.sparse_solution_path, prebuilt=ompl_path)
 
 
-def sparse_solution_path(si, rolling_space: RollingSpace, plan) -> "_OmplPath":
-    """The plan's first state and the states at its segment ends, as an OMPL path."""
-    keep = np.concatenate([[0], plan.segment_ends]) if len(plan.segments) else np.array([0])
-    path = _OmplPath(si, rolling_space.surface)
-    path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
-    return path
+def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: RollingState, name: str, *,
+                      sparse: bool = False, prebuilt: "_OmplPath | None" = None) -> None:
+    """Add ``plan`` to ``pdef`` as a geometric path: every sample (``prebuilt`` if it holds
+    them all), or only the first state and the segment ends (``sparse``; see
+    :attr:`RollingPlannerOptions.sparse_solution_path`); approximate unless it is exact."""
+    path = prebuilt
+    if sparse:
+        keep = np.concatenate([[0], plan.segment_ends]) if len(plan.segments) else np.array([0])
+        path = _OmplPath(si, rolling_space.surface)
+        path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
+    elif path is None or path.samples != len(plan.s):
+        path = _OmplPath(si, rolling_space.surface)
+        path.add(plan.u, plan.x, plan.psi)
+    goal_state = si.allocState()
+    rolling_space.write(goal_state, goal)
+    pdef.addSolutionPath(path.path, plan.status != "exact", float(si.distance(path.state, goal_state)), name)
 
 
 class _OmplPath:
