@@ -97,7 +97,7 @@ def test_propagation_is_exact_rolling(spheroid):
         inner.propagator(state, control, seconds, state)
         segments.append(inner.propagator.segment(vx, vy, seconds))
     assert segments[-1][1] == pytest.approx(0.3 * 0.1)  # the corner of the control box: clamped to max_speed
-    end = RollingSpace.read(state)
+    end = space.read(state)
     rolled = roll_polyline(spheroid, start, segments, max_step=1e-3)
     np.testing.assert_allclose(spheroid.domain.difference(end.u, rolled.u[-1]), 0.0, atol=1e-12)
     np.testing.assert_allclose(end.x, rolled.x[-1], atol=1e-12)
@@ -115,7 +115,7 @@ def test_propagation_is_exact_rolling(spheroid):
     result = inner.si.allocState()
     inner.si.propagate(state, control, 7, result)
     one = roll_polyline(spheroid, start, [inner.propagator.segment(0.2, -0.1, 0.35)])
-    np.testing.assert_allclose(RollingSpace.read(result).x, one.x[-1], atol=1e-12)
+    np.testing.assert_allclose(space.read(result).x, one.x[-1], atol=1e-12)
 
 
 def test_leaving_the_chart_makes_an_invalid_state_not_an_error():

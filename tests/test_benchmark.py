@@ -92,6 +92,34 @@ def test_a_local_dask_cluster_gives_the_runs_of_this_process(suite, tmp_path, ca
     assert outcomes[0] == outcomes[1]
 
 
+def test_the_dask_workers_profiler_is_paused_while_the_runs_are_registered():
+    """Dask's profiler keeps sampled frames, and with them OMPL states freed by OMPL (see
+    ``_paused_profiler``): it is stopped on every worker for the benchmark, then restarted."""
+    pytest.importorskip("distributed")
+    from types import SimpleNamespace
+
+    from ompl_rolling.benchmark.runner import _paused_profiler
+
+    class Callback:
+        running = True
+
+        def is_running(self):
+            return self.running
+
+        def stop(self):
+            self.running = False
+
+        def start(self):
+            self.running = True
+
+    worker = SimpleNamespace(periodic_callbacks={"profile": Callback(), "heartbeat": Callback()})
+    plugin = _paused_profiler()
+    plugin.setup(worker)
+    assert not worker.periodic_callbacks["profile"].running and worker.periodic_callbacks["heartbeat"].running
+    plugin.teardown(worker)
+    assert worker.periodic_callbacks["profile"].running
+
+
 @pytest.mark.parametrize("argv, message", [
     (["--runs", "0"], "--runs: expected an integer ≥ 1 (got 0)"),
     (["--jobs", "0"], "--jobs: expected an integer ≥ 1 (got 0)"),

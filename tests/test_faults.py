@@ -28,6 +28,13 @@ TIME_LIMIT = 3.0
 MARGIN = max(1.0, 0.1 * TIME_LIMIT)
 GOAL_CHECKS = {"goal_position", "goal_orientation"}
 SMALL_LOOPS = 0.03  # m, the neighbourhood of the local plans
+BALL_TASK = """\
+object: {shape: sphere, radius: 0.1}
+workspace: {bounds: {x: [-1, 1], y: [-1, 1]}}
+start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
+goal: {orientation: [0, 0, 0.7071068, 0.7071068], contact: [0.3, 0.1]}
+planner: {global: RRTConnect, time: 20.0, seed: 3}
+"""
 
 
 @pytest.fixture(scope="module")
@@ -69,9 +76,9 @@ def test_the_time_limit_stops_planning_within_its_margin(corridor):
     path = ss.getSolutionPath()
     assert path.getStateCount() == len(plan.s)
     for i in (0, len(plan.s) // 2, len(plan.s) - 1):
-        state = path.getState(i)
-        assert [state[1][0], state[1][1]] == pytest.approx(plan.x[i].tolist(), abs=1e-12)
-        assert math.remainder(state[2].value - plan.psi[i], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+        state = setup.rolling_space.read(path.getState(i))
+        assert state.x.tolist() == pytest.approx(plan.x[i].tolist(), abs=1e-12)
+        assert math.remainder(state.psi - plan.psi[i], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
     # An unset global planning time is a fifth of each solve's own limit, not of the first one's.
     assert setup.options.global_time is None
 
@@ -169,6 +176,57 @@ SHORT_CORRIDOR = CORRIDOR.read_text().replace(
     "goal: {orientation: [0, 0, 0.7071068, 0.7071068], contact: [1.0, 0.0]}",
     "goal: {orientation: [0, 0.1494381, 0, 0.9887711], contact: [0.15, 0.0]}").replace(
     "global: RRTstar, time: 120.0", "global: RRTConnect, time: 60.0")
+
+
+class FrameSampler(threading.Thread):
+    """Samples another thread's Python stack and keeps the frames a while, releasing the GIL
+    meanwhile, as Dask's worker profiler does: the locals of those frames (the OMPL states
+    handed to callbacks) outlive their calls, and nanobind hands such a stale Python object
+    out again for whatever C++ object is allocated at its address next."""
+
+    def __init__(self, target: int, hold: float = 0.002, pause: float = 0.0005):
+        super().__init__(daemon=True)
+        self.target, self.hold, self.pause = target, hold, pause
+        self.done = threading.Event()
+        self.samples = 0
+
+    def run(self):
+        while not self.done.is_set():
+            frame, held = sys._current_frames().get(self.target), []
+            while frame is not None:
+                held.append(frame)
+                frame = frame.f_back
+            self.samples += bool(held)
+            time.sleep(self.hold)
+            del held
+            time.sleep(self.pause)
+
+
+@pytest.mark.parametrize("planner", ["local-local", "control-RRT"])
+def test_planning_holds_while_another_thread_keeps_its_frames(tmp_path, planner):
+    """Before states were read by value index, ``state[2]`` came back as a CompoundState in
+    every run here (and in 2 of 4 first runs on a fresh Dask worker)."""
+    from ompl_rolling.baselines.control import ControlPlannerOptions, solve_with_control_planner
+
+    path = tmp_path / "ball.yaml"
+    path.write_text(BALL_TASK)
+    task = load_task(path)
+    setup = RollingSetup.from_task(task)
+    setup.set_planner("RRTConnect")
+    sampler = FrameSampler(threading.get_ident())
+    sampler.start()
+    try:
+        if planner == "local-local":
+            plan = setup.solve(time=20.0, seed=3)
+            assert plan.status == "exact", plan.reason
+        else:
+            plan = solve_with_control_planner(setup, ControlPlannerOptions(max_propagations=20_000), 20.0, seed=3)
+            assert len(plan.s) > 1, plan.reason
+    finally:
+        sampler.done.set()
+        sampler.join()
+    assert sampler.samples > 5  # it sampled while planning
+    assert failed_checks(task, plan) <= (GOAL_CHECKS if plan.status != "exact" else set())
 
 
 def test_numerical_failures_shrink_the_step_and_are_counted(tmp_path, capsys, monkeypatch, corridor):

@@ -59,7 +59,12 @@ def test_sphere_among_boxes():
     setup.set_start_and_goal(resting(ball, [0, 0, 0, 1], [0.0, 0.0]),
                              resting(ball, [0.3, 0.2, 0.4, 0.843], [1.0, 0.1]))
     setup.set_planner("RRTConnect", global_time=0.5)
-    check(setup.solve(time=60.0, seed=2), world)
+    assert (setup.as_task().planner.time, setup.as_task().planner.seed) == (10.0, 0)  # solve's defaults
+    plan = setup.solve(time=60.0, seed=2)
+    check(plan, world)
+    task = setup.as_task()  # the problem as a task: what the verifier and the pictures take
+    assert (task.planner.global_planner, task.planner.time, task.planner.seed) == ("RRTConnect", 60.0, 2)
+    assert setup.verify(plan).ok
 
 
 def test_triaxial_ellipsoid_changes_its_resting_face():

@@ -132,9 +132,10 @@ class RollingPropagator:
     crashing.
     """
 
-    def __init__(self, rolling_space: RollingSpace, max_speed: float):
+    def __init__(self, rolling_space: RollingSpace, control_space, max_speed: float):
         surface = rolling_space.surface
         self.rolling_space = rolling_space
+        self._control = control_space.getValueAddressAtIndex  # by index, as RollingSpace reads states
         self.surface = surface
         self.max_speed = float(max_speed)
         self.outside = float(rolling_space.bounds.x[1]) + 1.0 + surface.size  # an x beyond the bounds
@@ -157,18 +158,20 @@ class RollingPropagator:
 
     def __call__(self, start, control, duration, result) -> None:
         self.propagations += 1
-        self._heading[0], self._length[0] = self.segment(control[0], control[1], duration)
+        self._heading[0], self._length[0] = self.segment(self._control(control, 0), self._control(control, 1),
+                                                         duration)
         # Read the start first: OMPL propagates in place (result may be start).
-        y0 = np.array((start[0][0], start[0][1], start[2].value, start[1][0], start[1][1]))
+        u1, u2, x1, x2, psi = self.rolling_space.values(start)
+        y0 = np.array((u1, u2, psi, x1, x2))
         status, y = self._kernel(*self._before, y0, self._heading, self._length, self._curvature, *self._after)[:2]
         if status != _kernels.OK:
             self.failures += 1
             y = y0.copy()
             y[3] = self.outside
-        for c, wrap in enumerate(self._wrap):
-            result[0][c] = float(y[c]) if wrap is None else wrap[0] + (float(y[c]) - wrap[0]) % wrap[1]
-        result[1][0], result[1][1] = float(y[3]), float(y[4])
-        result[2].value = math.remainder(float(y[2]), 2 * math.pi)
+        u = [float(y[c]) if wrap is None else wrap[0] + (float(y[c]) - wrap[0]) % wrap[1]
+             for c, wrap in enumerate(self._wrap)]
+        self.rolling_space.set_values(result, (u[0], u[1], float(y[3]), float(y[4]),
+                                               math.remainder(float(y[2]), 2 * math.pi)))
 
 
 class ControlValidityChecker(RollingValidityChecker):
@@ -210,7 +213,7 @@ class ControlSetup:
         self.control_space.setBounds(self._bounds)
         self.simple_setup = oc.SimpleSetup(self.control_space)
         self.si = self.simple_setup.getSpaceInformation()
-        self.propagator = RollingPropagator(rolling_space, speed)
+        self.propagator = RollingPropagator(rolling_space, self.control_space, speed)
         self.validity = ControlValidityChecker(self.si, rolling_space, world, options.clearance)
         self.simple_setup.setStatePropagator(self.propagator)
         self.simple_setup.setStateValidityChecker(self.validity)
@@ -328,7 +331,8 @@ class ControlBaselinePlanner(ob.Planner):
         if inner.simple_setup.haveSolutionPath():
             control_exact = bool(inner.simple_setup.haveExactSolutionPath())
             path = inner.simple_setup.getSolutionPath()  # read at once: its states and controls dangle later
-            found = np.array([propagator.segment(c[0], c[1], d)
+            control = inner.control_space.getValueAddressAtIndex
+            found = np.array([propagator.segment(control(c, 0), control(c, 1), d)
                               for c, d in zip(path.getControls(), path.getControlDurations())]).reshape(-1, 2)
         rolled, kept, densified = certified_prefix(surface, world, problem.start, found,
                                                    min(dense_sample_spacing(surface), MAX_CONTACT_STEP))

@@ -253,12 +253,42 @@ def _run_dask(specs, jobs, scheduler):
             client = stack.enter_context(Client(cluster))
         else:
             client = stack.enter_context(Client(scheduler))
+        client.register_plugin(_paused_profiler(), name=_PAUSED_PROFILER)
+        stack.callback(client.unregister_worker_plugin, _PAUSED_PROFILER)  # the profiler runs again
         futures = client.map(run_one, specs, pure=False)
         try:
             for future in as_completed(futures):
                 yield future.result()
         finally:
             client.cancel(futures)
+
+
+_PAUSED_PROFILER = "ompl-rolling-paused-profiler"
+
+
+def _paused_profiler():
+    """A worker plugin that stops the worker's statistical profiler while it is registered.
+
+    The profiler keeps the frames it samples, so the Python objects of OMPL states handed to
+    a callback live on after OMPL frees them, and nanobind hands such a stale object out for
+    the next C++ object at its address: a new state then loses its owner. States are read
+    by value index (:class:`~ompl_rolling.planning.space.RollingSpace`), which no stale
+    object can mislead; allocation is only safe without the sampling.
+    """
+    from distributed import WorkerPlugin
+
+    class PausedProfiler(WorkerPlugin):
+        def setup(self, worker):
+            self.paused = [pc for key, pc in worker.periodic_callbacks.items()
+                           if key == "profile" and pc.is_running()]
+            for pc in self.paused:
+                pc.stop()
+
+        def teardown(self, worker):
+            for pc in getattr(self, "paused", ()):
+                pc.start()
+
+    return PausedProfiler()
 
 
 def record_dict(record: RunRecord) -> dict:

@@ -183,7 +183,7 @@ class RollingPlanner(ob.Planner):
         rejected = {"collision": 0, "bounds": 0, "numerical": 0}
         current = start
         gamma_exact = True
-        ompl_path = _OmplPath(self.si, self.rolling_space.surface)
+        ompl_path = _OmplPath(self.si, self.rolling_space)
         report = opts.progress or (lambda _event: None)
         rolled, accepted_plans = 0.0, 0
 
@@ -262,7 +262,7 @@ class RollingPlanner(ob.Planner):
             og.PathSimplifier(si).simplify(path, stop)  # simplifyMax, unless time runs out
         n = max(2, int(math.ceil(path.length() / self.options.gamma_spacing)) + 1)
         path.interpolate(n)
-        gamma = [RollingSpace.read(state) for state in path.getStates()]
+        gamma = [self.rolling_space.read(state) for state in path.getStates()]
         # The path ends where the planner got to; steering always aims at the true goal last.
         gamma[0] = start
         if exact:
@@ -286,10 +286,10 @@ def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: Rolling
     path = prebuilt
     if sparse:
         keep = np.concatenate([[0], plan.segment_ends]) if len(plan.segments) else np.array([0])
-        path = _OmplPath(si, rolling_space.surface)
+        path = _OmplPath(si, rolling_space)
         path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
     elif path is None or path.samples != len(plan.s):
-        path = _OmplPath(si, rolling_space.surface)
+        path = _OmplPath(si, rolling_space)
         path.add(plan.u, plan.x, plan.psi)
     goal_state = si.allocState()
     rolling_space.write(goal_state, goal)
@@ -301,8 +301,8 @@ class _OmplPath:
     ``on_accept``), so that the conversion, about a microsecond a sample, is done while
     planning and not after the time limit."""
 
-    def __init__(self, si, surface):
-        self.surface = surface
+    def __init__(self, si, rolling_space: RollingSpace):
+        self.rolling_space = rolling_space
         self.path = og.PathGeometric(si)
         self.state = si.allocState()  # the last sample added
         self.samples = 0
@@ -315,17 +315,14 @@ class _OmplPath:
 
     def add(self, u, x, psi) -> None:
         # What RollingSpace.write does, for all samples at once (ten times faster than calling
-        # it per sample). Plain columns of floats, not rows: a list per sample would set off
-        # the garbage collector, which is slow in a heap the size numba leaves.
-        u = self.surface.domain.wrap(u)
-        psi = wrap_angle(psi)
-        columns = [c.tolist() for c in (u[:, 0], u[:, 1], np.asarray(x)[:, 0], np.asarray(x)[:, 1], psi)]
-        state, path = self.state, self.path
-        chart, plane, angle = state[0], state[1], state[2]
-        for u1, u2, x1, x2, a in zip(*columns):
-            chart[0], chart[1] = u1, u2
-            plane[0], plane[1] = x1, x2
-            angle.value = a
+        # it per sample). Plain columns of floats zipped, not a list per row: those would set
+        # off the garbage collector, which is slow in a heap the size numba leaves.
+        u = self.rolling_space.surface.domain.wrap(u)
+        x = np.asarray(x)
+        columns = [c.tolist() for c in (u[:, 0], u[:, 1], x[:, 0], x[:, 1], wrap_angle(psi))]
+        state, path, set_values = self.state, self.path, self.rolling_space.set_values
+        for values in zip(*columns):
+            set_values(state, values)
             path.append(state)  # appends a copy
         self.samples += len(columns[0])
 

@@ -27,6 +27,9 @@ from .result import RollingPlan
 from .space import RollingSpace, RollingValidityChecker, quiet_ompl, seed_ompl
 from .steering import SteeringOptions
 
+DEFAULT_TIME = 10.0  # s, of a solve
+DEFAULT_SEED = 0  # OMPL's RNG replaces 0 by 1
+
 
 class RollingSetup:
     """Build the OMPL space, validity checker and planner for one object in one world.
@@ -57,6 +60,7 @@ class RollingSetup:
         self.problem: RollingProblem | None = None
         self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=default_neighbourhood(surface)))
         self.planner: RollingPlanner | None = None
+        self._time_and_seed = (DEFAULT_TIME, DEFAULT_SEED)  # of the last solve, for as_task
 
     @classmethod
     def from_task(cls, task, *, global_planner: str | None = None, log_level: str = "LOG_WARN") -> "RollingSetup":
@@ -118,7 +122,7 @@ class RollingSetup:
             raise InvalidInputError("start", None, "set the start and goal before planning")
         return RollingPlanner(self.si, self.rolling_space, self.problem, self.options)
 
-    def solve(self, time: float = 10.0, seed: int = 0, *, progress=None) -> RollingPlan:
+    def solve(self, time: float = DEFAULT_TIME, seed: int = DEFAULT_SEED, *, progress=None) -> RollingPlan:
         """Plan for at most ``time`` seconds with OMPL seeded by ``seed``; the plan, exact or not.
 
         The time limit holds for the whole call. Planning stops when it is reached (checked
@@ -144,6 +148,7 @@ class RollingSetup:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
             raise InvalidInputError("planner.seed", seed, "expected an integer from 0 to 2**64 - 1 (OMPL's RNG)")
         seed_ompl(seed)
+        self._time_and_seed = (float(time), int(seed))
         options = self.options
         self.options = dataclasses.replace(self.options, progress=progress)
         if self.options.global_time is None:
@@ -159,7 +164,8 @@ class RollingSetup:
 
     def as_task(self):
         """The problem as a :class:`~ompl_rolling.task.Task` (object, world, start, goal,
-        tolerance, planner options), for the verifier and the pictures."""
+        tolerance, planner options with the time and seed of the last solve), for the
+        verifier and the pictures."""
         from ..task import LocalOptions, PlannerOptions, Task, Tolerance
         if self.problem is None:
             raise InvalidInputError("start", None, "set the start and goal first")
@@ -168,7 +174,7 @@ class RollingSetup:
         for name, state in (("start", p.start), ("goal", p.goal)):
             R, _ = state_to_pose(self.surface, state.u, state.x, state.psi)
             pose[name] = (R, np.array(state.x, dtype=float))
-        planner = PlannerOptions(self.options.global_planner, math.nan, 0,
+        planner = PlannerOptions(self.options.global_planner, *self._time_and_seed,
                                  LocalOptions(steering.mode, steering.quanta, steering.neighbourhood), steering.max_step)
         return Task(self.surface, self.world, p.start, p.goal, pose["start"], pose["goal"],
                     Tolerance(p.position_tolerance, p.orientation_tolerance), planner, "<RollingSetup>")

@@ -74,21 +74,35 @@ class RollingSpace:
         self.space.addSubspace(chart, surface.size)
         self.space.addSubspace(plane, 1.0)
         self.space.addSubspace(ob.SO2StateSpace(), surface.size)
+        self.space.setup()  # copyFromReals needs the value locations that setup computes
         # Keep the subspaces and bounds alive as long as the compound space.
         self._parts = (chart, chart_bounds, plane, plane_bounds)
+        self._value = self.space.getValueAddressAtIndex
+        self._set_values = self.space.copyFromReals
 
-    @staticmethod
-    def read(state) -> RollingState:
+    # States are read and written by value index (u₁, u₂, x₁, x₂, ψ), never through the
+    # substate objects ``state[i]``: nanobind hands out the live Python object registered
+    # at a C++ address, and a wrapper of a freed state that something still holds (a
+    # profiler's frame, as Dask's worker profiler does) makes ``state[2]`` come back as a
+    # CompoundState. The top-level state is only passed back to C++, whatever its type.
+    def values(self, state) -> tuple[float, float, float, float, float]:
+        """(u₁, u₂, x₁, x₂, ψ) of an OMPL state."""
+        value = self._value
+        return value(state, 0), value(state, 1), value(state, 2), value(state, 3), value(state, 4)
+
+    def read(self, state) -> RollingState:
         """The (u, x, ψ) of an OMPL state, copied into numpy (OMPL states may dangle later)."""
-        return RollingState(np.array([state[0][0], state[0][1]]), np.array([state[1][0], state[1][1]]),
-                            float(state[2].value))
+        u1, u2, x1, x2, psi = self.values(state)
+        return RollingState(np.array([u1, u2]), np.array([x1, x2]), psi)
+
+    def set_values(self, state, values) -> None:
+        """Set an OMPL state from five floats (u₁, u₂, x₁, x₂, ψ), taken as they are."""
+        self._set_values(state, values)
 
     def write(self, state, p: RollingState) -> None:
         """Set an OMPL state from (u, x, ψ); u wrapped into the chart domain, ψ into [-π, π)."""
         u = self.surface.domain.wrap(p.u)
-        state[0][0], state[0][1] = float(u[0]), float(u[1])
-        state[1][0], state[1][1] = float(p.x[0]), float(p.x[1])
-        state[2].value = float(wrap_angle(p.psi))
+        self._set_values(state, [float(u[0]), float(u[1]), float(p.x[0]), float(p.x[1]), float(wrap_angle(p.psi))])
 
 
 class RollingValidityChecker(ob.StateValidityChecker):
@@ -107,10 +121,10 @@ class RollingValidityChecker(ob.StateValidityChecker):
         self.clearance_margin = float(clearance)
 
     def isValid(self, state) -> bool:
-        return self.distance_of(RollingSpace.read(state)) > self.clearance_margin
+        return self.distance_of(self.rolling_space.read(state)) > self.clearance_margin
 
     def clearance(self, state) -> float:
-        return float(self.distance_of(RollingSpace.read(state)))
+        return float(self.distance_of(self.rolling_space.read(state)))
 
     def distance_of(self, p: RollingState) -> float:
         """Clearance of the body at state p, or -inf if p is outside the domain or bounds."""
