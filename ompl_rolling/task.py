@@ -83,6 +83,7 @@ __all__ = ["LocalOptions", "PlannerOptions", "Task", "TaskError", "Tolerance", "
 DEFAULT_TOLERANCE = 1e-3  # metres and radians
 DEFAULT_GLOBAL_PLANNER = "RRTstar"
 DEFAULT_TIME = 10.0  # seconds
+DEFAULT_SEED = 0  # the same plans as seed 1 (see planning.space.seed_ompl)
 MIN_OBJECT_SIZE = 1e-6  # metres
 MAX_SEED = 2**64 - 1  # OMPL's seeds are 64-bit unsigned (ou.RNG.setSeed)
 MAX_YAML_DEPTH = 100  # levels of nesting; a task needs about 6
@@ -549,7 +550,7 @@ class _Parser:
         if name.strip() not in available_global_planners():
             raise self.error("planner.global", name, unknown_planner_reason())
         time = self.num("planner.time", m.get("time", DEFAULT_TIME), positive=True)
-        seed = m.get("seed", 0)
+        seed = m.get("seed", DEFAULT_SEED)
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:
             raise self.error("planner.seed", seed, "expected a non-negative integer below 2**64 (OMPL's seeds "
                                                    "are 64-bit)")

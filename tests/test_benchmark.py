@@ -92,32 +92,28 @@ def test_a_local_dask_cluster_gives_the_runs_of_this_process(suite, tmp_path, ca
     assert outcomes[0] == outcomes[1]
 
 
-def test_the_dask_workers_profiler_is_paused_while_the_runs_are_registered():
+def test_the_dask_workers_profiler_is_paused_while_the_benchmark_runs():
     """Dask's profiler keeps sampled frames, and with them OMPL states freed by OMPL (see
-    ``_paused_profiler``): it is stopped on every worker for the benchmark, then restarted."""
-    pytest.importorskip("distributed")
-    from types import SimpleNamespace
+    ``_paused_profiler``): it is out of every worker's callbacks, also of a worker that
+    joins meanwhile, until the benchmark ends."""
+    distributed = pytest.importorskip("distributed")
+    from ompl_rolling.benchmark.runner import _PAUSED_PROFILER, _paused_profiler, _resume_profiler
 
-    from ompl_rolling.benchmark.runner import _paused_profiler
+    def profiling(dask_worker):
+        callback = dask_worker.periodic_callbacks.get("profile")
+        return callback is not None and callback.is_running()
 
-    class Callback:
-        running = True
-
-        def is_running(self):
-            return self.running
-
-        def stop(self):
-            self.running = False
-
-        def start(self):
-            self.running = True
-
-    worker = SimpleNamespace(periodic_callbacks={"profile": Callback(), "heartbeat": Callback()})
-    plugin = _paused_profiler()
-    plugin.setup(worker)
-    assert not worker.periodic_callbacks["profile"].running and worker.periodic_callbacks["heartbeat"].running
-    plugin.teardown(worker)
-    assert worker.periodic_callbacks["profile"].running
+    with (distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                   dashboard_address=None) as cluster,
+          distributed.Client(cluster) as client):
+        assert list(client.run(profiling).values()) == [True]
+        client.register_plugin(_paused_profiler(), name=_PAUSED_PROFILER)
+        assert list(client.run(profiling).values()) == [False]
+        cluster.scale(2)
+        client.wait_for_workers(2)
+        assert list(client.run(profiling).values()) == [False, False]
+        _resume_profiler(client)
+        assert list(client.run(profiling).values()) == [True, True]
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -212,15 +212,15 @@ def test_planning_holds_while_another_thread_keeps_its_frames(tmp_path, planner)
     path.write_text(BALL_TASK)
     task = load_task(path)
     setup = RollingSetup.from_task(task)
-    setup.set_planner("RRTConnect")
     sampler = FrameSampler(threading.get_ident())
     sampler.start()
     try:
         if planner == "local-local":
-            plan = setup.solve(time=20.0, seed=3)
+            plan = setup.solve(time=task.planner.time, seed=task.planner.seed)
             assert plan.status == "exact", plan.reason
         else:
-            plan = solve_with_control_planner(setup, ControlPlannerOptions(max_propagations=20_000), 20.0, seed=3)
+            plan = solve_with_control_planner(setup, ControlPlannerOptions(max_propagations=20_000),
+                                              task.planner.time, task.planner.seed)
             assert len(plan.s) > 1, plan.reason
     finally:
         sampler.done.set()

@@ -115,6 +115,23 @@ def test_the_shipped_corridor_variants_solve(name):
     check(RollingSetup.from_task(task).solve(time=task.planner.time, seed=task.planner.seed), task.world)
 
 
+@pytest.mark.parametrize("name", ["free_sphere_11", "free_sphere_15"])
+def test_a_goal_contact_near_the_charts_pole(name):
+    """The ball's goal contact is 0.16 or 0.32 rad from a pole of its chart: full-size loops
+    there leave the chart, smaller ones (the steering's last loop shrinks) fit."""
+    from pathlib import Path
+
+    from ompl_rolling.task import load_task
+
+    task = load_task(Path(__file__).resolve().parents[1] / "configs" / "bench" / "free_space" / f"{name}.yaml")
+    lower, upper = task.surface.domain.lower[0], task.surface.domain.upper[0]
+    assert min(task.goal.u[0] - lower, upper - task.goal.u[0]) < 0.35  # rad: the goal contact is near a pole
+    setup = RollingSetup.from_task(task)
+    plan = setup.solve(time=60.0, seed=task.planner.seed)  # RRTConnect: the first γ found
+    check(plan, task.world)
+    assert plan.stats["rejected_local_plans"]["numerical"] > 0  # the full-size loops were tried first
+
+
 @pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar"])
 def test_global_planners_by_name(name, corridor):
     spheroid, world = corridor

@@ -81,9 +81,9 @@ import numpy as np
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.development import develop
 from ..geometry.surface import Surface
-from ..kinematics.rolling import RollingState, roll_polyline
+from ..kinematics.rolling import RollingState
 # LocalPlanningAborted: what steer_along catches when its time limit stops a plan.
-from ..local.planner import LocalPlan, LocalPlanningAborted, LocalPlanningFailed, LocalTolerance
+from ..local.planner import LocalPlan, LocalPlanningAborted, LocalPlanningFailed, LocalTolerance, rolled_plan
 
 __all__ = ["ContinuationPlanner", "fourier_basis"]
 
@@ -553,28 +553,20 @@ class ContinuationPlanner:
         return np.array([np.linalg.norm(D[1]), np.linalg.norm(D[2]), 1.0, 1.0, self.surface.size]), gram
 
     def _roll(self, start, goal, tolerance, segments, predicted, maneuvers, steps, started) -> LocalPlan:
-        surface = self.surface
-        path = roll_polyline(surface, start, segments if len(segments) else np.zeros((1, 2)), max_step=self.max_step)
-        final = path.final_state
-        errors = {"u": float(np.linalg.norm(surface.point(final.u) - surface.point(goal.u))),
-                  "x": float(np.linalg.norm(final.x - goal.x)),
-                  "psi": abs(math.remainder(final.psi - goal.psi, 2 * math.pi))}
-        if not (errors["u"] <= tolerance.u and errors["x"] <= tolerance.x and errors["psi"] <= tolerance.psi):
-            raise LocalPlanningFailed(f"continuation: the rolled path misses the goal by {errors} "
+        plan = rolled_plan(self.surface, start, goal, tolerance, segments, predicted, maneuvers, maneuvers, steps,
+                           self.max_step)
+        if not plan.within_tolerance:
+            raise LocalPlanningFailed(f"continuation: the rolled path misses the goal by {plan.errors} "
                                       f"(Newton's model: {steps.get('residuals', [])[-1:]})")
-        excursion = {"u": float(np.max(np.linalg.norm(surface.point(path.u) - surface.point(start.u), axis=1))),
-                     "x": float(np.max(np.linalg.norm(path.x - start.x, axis=1))),
-                     "psi": float(np.max(np.abs(path.psi - start.psi)))}
         length = float(np.sum(segments[:, 1])) if len(segments) else 0.0
         plane, body = self.excursion_bounds(start, goal)
-        for what, value, bound in (("length", length, self.length_bound), ("plane excursion", excursion["x"], plane),
-                                   ("body excursion", excursion["u"], body)):
+        for what, value, bound in (("length", length, self.length_bound),
+                                   ("plane excursion", plan.excursion["x"], plane),
+                                   ("body excursion", plan.excursion["u"], body)):
             if value > bound:
                 raise LocalPlanningFailed(f"the path's {what} is {value:.3g} m, beyond the bound {bound:.3g} m")
         steps.update(length=length, time=time.perf_counter() - started)
-        return LocalPlan(start=start, goal=goal, tolerance=tolerance, segments=segments, predicted=predicted,
-                         final=final, errors=errors, excursion=excursion, maneuvers=maneuvers,
-                         predicted_maneuvers=maneuvers, steps=steps, path=path)
+        return plan
 
 
 def _vector(p: RollingState) -> np.ndarray:

@@ -35,7 +35,8 @@ from ..geometry.development import DEFAULT_TOLERANCE, MAX_STEPS, develop
 from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_polyline
 from ..planning.planner import add_solution_path
 from ..planning.result import RollingPlan
-from ..planning.space import RollingSpace, RollingValidityChecker, seed_ompl
+from ..planning.space import RollingSpace, RollingValidityChecker, seed_ompl, wrap_angle
+from ..task import DEFAULT_SEED, DEFAULT_TIME
 from ..trajectory import MAX_CONTACT_STEP
 
 #: OMPL control planners that work from Python here, by name. Left out (OMPL 2.0.1):
@@ -170,8 +171,7 @@ class RollingPropagator:
             y[3] = self.outside
         u = [float(y[c]) if wrap is None else wrap[0] + (float(y[c]) - wrap[0]) % wrap[1]
              for c, wrap in enumerate(self._wrap)]
-        self.rolling_space.set_values(result, (u[0], u[1], float(y[3]), float(y[4]),
-                                               math.remainder(float(y[2]), 2 * math.pi)))
+        self.rolling_space.set_values(result, (u[0], u[1], float(y[3]), float(y[4]), wrap_angle(float(y[2]))))
 
 
 class ControlValidityChecker(RollingValidityChecker):
@@ -382,7 +382,7 @@ class ControlBaselinePlanner(ob.Planner):
 
 
 def solve_with_control_planner(setup, options: ControlPlannerOptions = ControlPlannerOptions(),
-                               time_limit: float = 10.0, seed: int = 0) -> RollingPlan:
+                               time_limit: float = DEFAULT_TIME, seed: int = DEFAULT_SEED) -> RollingPlan:
     """Plan a :class:`~ompl_rolling.planning.setup.RollingSetup`'s problem (or that of any
     object with its ``simple_setup``, ``si``, ``rolling_space`` and ``problem``) with a control
     planner for at most ``time_limit`` seconds, OMPL seeded by ``seed``: the counterpart of

@@ -254,7 +254,7 @@ def _run_dask(specs, jobs, scheduler):
         else:
             client = stack.enter_context(Client(scheduler))
         client.register_plugin(_paused_profiler(), name=_PAUSED_PROFILER)
-        stack.callback(client.unregister_worker_plugin, _PAUSED_PROFILER)  # the profiler runs again
+        stack.callback(_resume_profiler, client)
         futures = client.map(run_one, specs, pure=False)
         try:
             for future in as_completed(futures):
@@ -267,28 +267,40 @@ _PAUSED_PROFILER = "ompl-rolling-paused-profiler"
 
 
 def _paused_profiler():
-    """A worker plugin that stops the worker's statistical profiler while it is registered.
+    """A worker plugin that takes the worker's statistical profiler out of its periodic
+    callbacks while it is registered (also on workers that join or restart meanwhile).
 
     The profiler keeps the frames it samples, so the Python objects of OMPL states handed to
     a callback live on after OMPL frees them, and nanobind hands such a stale object out for
-    the next C++ object at its address: a new state then loses its owner. States are read
-    by value index (:class:`~ompl_rolling.planning.space.RollingSpace`), which no stale
-    object can mislead; allocation is only safe without the sampling.
+    the next C++ object at its address. States are read by value index
+    (:class:`~ompl_rolling.planning.space.RollingSpace`), which no stale object can
+    mislead, but a new state handed out as a stale object has no owner and leaks.
     """
     from distributed import WorkerPlugin
 
     class PausedProfiler(WorkerPlugin):
+        profile = None
+
         def setup(self, worker):
-            self.paused = [pc for key, pc in worker.periodic_callbacks.items()
-                           if key == "profile" and pc.is_running()]
-            for pc in self.paused:
-                pc.stop()
+            self.profile = worker.periodic_callbacks.pop("profile", None)
+            if self.profile is not None:
+                self.profile.stop()
 
         def teardown(self, worker):
-            for pc in getattr(self, "paused", ()):
-                pc.start()
+            if self.profile is not None:
+                worker.periodic_callbacks["profile"] = self.profile
+                self.profile.start()
 
     return PausedProfiler()
+
+
+def _resume_profiler(client) -> None:
+    """Unregister the plugin: the workers' profilers run again. A failure here (the
+    cluster is gone) must not hide why the runs ended."""
+    try:
+        client.unregister_worker_plugin(_PAUSED_PROFILER)
+    except Exception as exc:  # noqa: BLE001 (any failure of a cluster that is going away)
+        logging.getLogger(__name__).warning("could not restart the Dask workers' profiler: %s", exc)
 
 
 def record_dict(record: RunRecord) -> dict:

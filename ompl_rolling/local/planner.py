@@ -139,6 +139,24 @@ class LocalPlan:
         return float(np.sum(self.segments[:, 1]))
 
 
+def rolled_plan(surface, start: RollingState, goal: RollingState, tolerance: LocalTolerance, segments,
+                predicted: RollingState, maneuvers: int, predicted_maneuvers: int, steps: dict,
+                max_step: float | None) -> LocalPlan:
+    """Roll the plane polyline ``segments`` from ``start`` (samples at most ``max_step``
+    apart) into a :class:`LocalPlan`: its final state, errors to ``goal`` and excursion."""
+    path = roll_polyline(surface, start, segments if len(segments) else np.zeros((1, 2)), max_step=max_step)
+    final = path.final_state
+    errors = {"u": float(np.linalg.norm(surface.point(final.u) - surface.point(goal.u))),
+              "x": float(np.linalg.norm(final.x - goal.x)),
+              "psi": abs(math.remainder(final.psi - goal.psi, 2 * math.pi))}
+    excursion = {"u": float(np.max(np.linalg.norm(surface.point(path.u) - surface.point(start.u), axis=1))),
+                 "x": float(np.max(np.linalg.norm(path.x - start.x, axis=1))),
+                 "psi": float(np.max(np.abs(path.psi - start.psi)))}
+    return LocalPlan(start=start, goal=goal, tolerance=tolerance, segments=segments, predicted=predicted,
+                     final=final, errors=errors, excursion=excursion, maneuvers=maneuvers,
+                     predicted_maneuvers=predicted_maneuvers, steps=steps, path=path)
+
+
 @dataclass(frozen=True)
 class LocalLocalPlanner:
     """Steer a rolling surface between nearby states (see the module docstring).
@@ -397,20 +415,10 @@ class LocalLocalPlanner:
 
     # -- rolling the plan ----------------------------------------------------------
     def _roll(self, start, goal, tolerance, segments, predicted, maneuvers, steps) -> LocalPlan:
-        surface = self.surface
-        path = roll_polyline(surface, start, segments if len(segments) else np.zeros((1, 2)),
-                             max_step=self.max_step)
+        plan = rolled_plan(self.surface, start, goal, tolerance, segments, predicted, maneuvers,
+                           self.predicted_count(steps), steps, self.max_step)
         _check_stop("after rolling")  # the caller would drop the plan uncertified anyway
-        final = path.final_state
-        errors = {"u": float(np.linalg.norm(surface.point(final.u) - surface.point(goal.u))),
-                  "x": float(np.linalg.norm(final.x - goal.x)),
-                  "psi": abs(math.remainder(final.psi - goal.psi, 2 * math.pi))}
-        excursion = {"u": float(np.max(np.linalg.norm(surface.point(path.u) - surface.point(start.u), axis=1))),
-                     "x": float(np.max(np.linalg.norm(path.x - start.x, axis=1))),
-                     "psi": float(np.max(np.abs(path.psi - start.psi)))}
-        return LocalPlan(start=start, goal=goal, tolerance=tolerance, segments=segments, predicted=predicted,
-                         final=final, errors=errors, excursion=excursion, maneuvers=maneuvers,
-                         predicted_maneuvers=self.predicted_count(steps), steps=steps, path=path)
+        return plan
 
 
 def _solve_power_law(fn, target: float, x_init: float, x_max: float, exponent: float, *,

@@ -22,13 +22,11 @@ from ..errors import InvalidInputError
 from ..kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
 from ..kinematics.rolling import RollingState
 from ..local.planner import default_neighbourhood
+from ..task import DEFAULT_SEED, DEFAULT_TIME, MAX_SEED
 from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem, default_global_time
 from .result import RollingPlan
 from .space import RollingSpace, RollingValidityChecker, quiet_ompl, seed_ompl
 from .steering import SteeringOptions
-
-DEFAULT_TIME = 10.0  # s, of a solve
-DEFAULT_SEED = 0  # OMPL's RNG replaces 0 by 1
 
 
 class RollingSetup:
@@ -60,7 +58,7 @@ class RollingSetup:
         self.problem: RollingProblem | None = None
         self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=default_neighbourhood(surface)))
         self.planner: RollingPlanner | None = None
-        self._time_and_seed = (DEFAULT_TIME, DEFAULT_SEED)  # of the last solve, for as_task
+        self._time_and_seed = (DEFAULT_TIME, DEFAULT_SEED)  # of the last RollingSetup.solve, for as_task
 
     @classmethod
     def from_task(cls, task, *, global_planner: str | None = None, log_level: str = "LOG_WARN") -> "RollingSetup":
@@ -145,7 +143,7 @@ class RollingSetup:
         """
         if not (math.isfinite(time) and time > 0):
             raise InvalidInputError("planner.time", time, "expected a positive number of seconds")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
             raise InvalidInputError("planner.seed", seed, "expected an integer from 0 to 2**64 - 1 (OMPL's RNG)")
         seed_ompl(seed)
         self._time_and_seed = (float(time), int(seed))
@@ -164,7 +162,7 @@ class RollingSetup:
 
     def as_task(self):
         """The problem as a :class:`~ompl_rolling.task.Task` (object, world, start, goal,
-        tolerance, planner options with the time and seed of the last solve), for the
+        tolerance, planner options with the time and seed of the last :meth:`solve`), for the
         verifier and the pictures."""
         from ..task import LocalOptions, PlannerOptions, Task, Tolerance
         if self.problem is None:

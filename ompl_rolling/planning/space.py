@@ -26,18 +26,23 @@ def seed_ompl(seed: int) -> None:
     """Seed OMPL's random number generators for the planners created from now on.
 
     OMPL complains (but complies) when re-seeded after its first use in a process;
-    planners and samplers are created anew for every solve, so the seed holds.
+    planners and samplers are created anew for every solve, so the seed holds. OMPL
+    takes no seed 0 (it turns the first into 1 and ignores later ones, so that the
+    stream goes on unseeded): 0 is passed as 1.
     """
     previous = ou.getLogLevel()
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
     try:
-        ou.RNG.setSeed(int(seed))
+        ou.RNG.setSeed(int(seed) or 1)
     finally:
         ou.setLogLevel(previous)
 
 
 def wrap_angle(psi):
     """ψ (scalar or array) in [-π, π), OMPL's range for SO(2)."""
+    if isinstance(psi, float):  # the propagator's case: per call, numpy's overhead would dominate
+        psi = math.remainder(psi, 2 * math.pi)
+        return psi - 2 * math.pi if psi >= math.pi else psi
     psi = np.asarray(psi, dtype=float)
     psi = psi - 2 * math.pi * np.round(psi / (2 * math.pi))  # math.remainder: exact inside the range
     return np.where(psi >= math.pi, psi - 2 * math.pi, psi)
@@ -78,13 +83,17 @@ class RollingSpace:
         # Keep the subspaces and bounds alive as long as the compound space.
         self._parts = (chart, chart_bounds, plane, plane_bounds)
         self._value = self.space.getValueAddressAtIndex
-        self._set_values = self.space.copyFromReals
+        #: ``set_values(state, values)``: set an OMPL state from exactly five floats
+        #: (u₁, u₂, x₁, x₂, ψ), u in the chart domain and ψ in [-π, π), unchecked (OMPL's
+        #: own call, without a Python frame: it is called per sample).
+        self.set_values = self.space.copyFromReals
 
     # States are read and written by value index (u₁, u₂, x₁, x₂, ψ), never through the
     # substate objects ``state[i]``: nanobind hands out the live Python object registered
     # at a C++ address, and a wrapper of a freed state that something still holds (a
     # profiler's frame, as Dask's worker profiler does) makes ``state[2]`` come back as a
     # CompoundState. The top-level state is only passed back to C++, whatever its type.
+    # (``copyToReals`` would not do for reading: its binding fills a copy of the list.)
     def values(self, state) -> tuple[float, float, float, float, float]:
         """(u₁, u₂, x₁, x₂, ψ) of an OMPL state."""
         value = self._value
@@ -95,14 +104,10 @@ class RollingSpace:
         u1, u2, x1, x2, psi = self.values(state)
         return RollingState(np.array([u1, u2]), np.array([x1, x2]), psi)
 
-    def set_values(self, state, values) -> None:
-        """Set an OMPL state from five floats (u₁, u₂, x₁, x₂, ψ), taken as they are."""
-        self._set_values(state, values)
-
     def write(self, state, p: RollingState) -> None:
         """Set an OMPL state from (u, x, ψ); u wrapped into the chart domain, ψ into [-π, π)."""
         u = self.surface.domain.wrap(p.u)
-        self._set_values(state, [float(u[0]), float(u[1]), float(p.x[0]), float(p.x[1]), float(wrap_angle(p.psi))])
+        self.set_values(state, [float(u[0]), float(u[1]), float(p.x[0]), float(p.x[1]), float(wrap_angle(p.psi))])
 
 
 class RollingValidityChecker(ob.StateValidityChecker):

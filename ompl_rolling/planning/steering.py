@@ -45,7 +45,9 @@ class SteeringOptions:
     step_shrinks : how many times a failing step is halved before the loops are made smaller.
     loop_shrinks : how many times the loops are made smaller (by ``loop_shrink_factor``)
         before giving up on this γ. Smaller loops stay closer to the path but translate
-        far less per metre rolled (∝ ρ²), so they come second.
+        far less per metre rolled (∝ ρ²), so they come second. Five shrinks (loops of
+        0.17 × the neighbourhood at the end) let a sphere's loops fit between its goal
+        contact and the chart's pole (2 of 20 free-space goals failed with two).
     keep_clear : clearance (m) every accepted local plan must keep from the obstacles, on
         top of being certified collision-free (0: none).
     max_step : sample spacing of the rolled motions (m); default dense, and at most the
@@ -60,7 +62,7 @@ class SteeringOptions:
     reach_x: float | None = None
     reach_psi: float = 1.0
     step_shrinks: int = 6
-    loop_shrinks: int = 2
+    loop_shrinks: int = 5
     loop_shrink_factor: float = 0.7
     keep_clear: float = 0.0
     max_step: float | None = None
