@@ -111,3 +111,25 @@ def test_same_seed_same_trajectory_in_separate_processes(tmp_path):
     assert c["samples"][0] == a["samples"][0]
     assert c["samples"][-1]["contact"] == a["samples"][-1]["contact"] or \
         max(abs(p - q) for p, q in zip(c["samples"][-1]["contact"], [0.3, 0.0])) <= 1e-3
+
+
+def test_seed_0_plans_as_seed_1_every_time(tmp_path):
+    """OMPL takes no seed 0 (it turns the first into 1 and ignores later ones, so that the
+    random stream would go on unseeded): every solve with seed 0 is the solve with seed 1."""
+    import numpy as np
+
+    from ompl_rolling.planning import RollingSetup
+    from ompl_rolling.task import load_task
+
+    path = tmp_path / "task.yaml"
+    path.write_text(TASK)
+    setup = RollingSetup.from_task(load_task(path))
+    zero, other, zero_again, one = (setup.solve(time=20.0, seed=seed) for seed in (0, 7, 0, 1))
+    assert zero.status == "exact"
+    # The global planner's work tells the random streams apart (in free space γ is
+    # simplified to the same path whatever the seed).
+    assert other.stats["collision_checks"] != zero.stats["collision_checks"]
+    for plan in (zero_again, one):
+        assert plan.stats["collision_checks"] == zero.stats["collision_checks"]
+        np.testing.assert_array_equal(plan.x, zero.x)
+        np.testing.assert_array_equal(plan.psi, zero.psi)
