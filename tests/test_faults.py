@@ -204,8 +204,8 @@ class FrameSampler(threading.Thread):
 
 @pytest.mark.parametrize("planner", ["local-local", "control-RRT"])
 def test_planning_holds_while_another_thread_keeps_its_frames(tmp_path, planner):
-    """Before states were read by value index, ``state[2]`` came back as a CompoundState in
-    every run here (and in 2 of 4 first runs on a fresh Dask worker)."""
+    """Before states were read by value index, each of 3 runs of this test failed (``state[2]``
+    a CompoundState, as in 2 of 4 first runs on a fresh Dask worker) or crashed the process."""
     from ompl_rolling.baselines.control import ControlPlannerOptions, solve_with_control_planner
 
     path = tmp_path / "ball.yaml"
