@@ -274,7 +274,8 @@ def _paused_profiler():
     a callback live on after OMPL frees them, and nanobind hands such a stale object out for
     the next C++ object at its address. States are read by value index
     (:class:`~ompl_rolling.planning.space.RollingSpace`), which no stale object can
-    mislead, but a new state handed out as a stale object has no owner and leaks.
+    mislead, but a new state handed out as a stale object is not owned by it: in an
+    experiment, writing to one crashed the process.
     """
     from distributed import WorkerPlugin
 
