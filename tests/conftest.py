@@ -35,6 +35,23 @@ def surface(request):
     return request.getfixturevalue(request.param)
 
 
+#: A quarter turn about the vertical (x, y, z, w).
+QUARTER_TURN = (0, 0, 0.7071068, 0.7071068)
+
+
+def free_ball_task(goal_contact, goal_orientation=QUARTER_TURN, *, time: float = 20.0, seed: int | None = None) -> str:
+    """A task file's text: a ball of radius 10 cm in free space (bounds ±1 m), from resting
+    unturned at the origin to ``goal_contact`` turned by ``goal_orientation``, RRTConnect for
+    ``time`` seconds (with ``seed`` unless None: the task's default)."""
+    def flow(values):
+        return "[" + ", ".join(str(v) for v in values) + "]"
+    return (f"object: {{shape: sphere, radius: 0.1}}\n"
+            f"workspace: {{bounds: {{x: [-1, 1], y: [-1, 1]}}}}\n"
+            f"start: {{orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}}\n"
+            f"goal: {{orientation: {flow(goal_orientation)}, contact: {flow(goal_contact)}}}\n"
+            f"planner: {{global: RRTConnect, time: {time}" + ("" if seed is None else f", seed: {seed}") + "}\n")
+
+
 def bottom_of(surface) -> np.ndarray:
     """Chart point of the lowest point when resting on the -z end of the body z axis."""
     return surface.support_chart(np.array([0.0, 0.0, -1.0]))

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import free_ball_task
 from ompl_rolling.cli import main as cli_main
 from ompl_rolling.task import TaskError, load_task
 
@@ -268,14 +269,7 @@ def test_a_large_object_is_not_refused_for_a_default_it_did_not_give(tmp_path):
 
 # --------------------------------------------------------------------------- command-line values
 
-GOOD_TASK = """\
-object: {shape: sphere, radius: 0.1}
-workspace:
-  bounds: {x: [-1, 1], y: [-1, 1]}
-start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
-goal: {orientation: [0, 0, 0, 1], contact: [0.05, 0.0]}
-planner: {global: RRTConnect, time: 5.0}
-"""
+GOOD_TASK = free_ball_task([0.05, 0.0], (0, 0, 0, 1), time=5.0)
 
 
 @pytest.fixture

@@ -6,16 +6,10 @@ import sqlite3
 
 import pytest
 
+from conftest import free_ball_task
 from ompl_rolling.benchmark import read_runs, task_specs
 from ompl_rolling.cli import main as cli_main
 
-BALL_TASK = """\
-object: {{shape: sphere, radius: 0.1}}
-workspace: {{bounds: {{x: [-1, 1], y: [-1, 1]}}}}
-start: {{orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}}
-goal: {{orientation: [0, 0, 0.7071068, 0.7071068], contact: [{goal_x}, 0.1]}}
-planner: {{global: RRTConnect, time: 20.0, seed: {seed}}}
-"""
 
 
 @pytest.fixture
@@ -23,9 +17,9 @@ def suite(tmp_path):
     """A task set of two free-space pairs and one single task."""
     folder = tmp_path / "suite"
     (folder / "set").mkdir(parents=True)
-    (folder / "set" / "free_ball_00.yaml").write_text(BALL_TASK.format(goal_x=0.25, seed=1))
-    (folder / "set" / "free_ball_01.yaml").write_text(BALL_TASK.format(goal_x=-0.2, seed=2))
-    (folder / "single_ball.yaml").write_text(BALL_TASK.format(goal_x=0.3, seed=3))
+    (folder / "set" / "free_ball_00.yaml").write_text(free_ball_task([0.25, 0.1], seed=1))
+    (folder / "set" / "free_ball_01.yaml").write_text(free_ball_task([-0.2, 0.1], seed=2))
+    (folder / "single_ball.yaml").write_text(free_ball_task([0.3, 0.1], seed=3))
     return folder
 
 

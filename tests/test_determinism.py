@@ -16,17 +16,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+from conftest import free_ball_task
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: A ball in free space; the goal 0.3 m away and turned by 1 rad about the vertical.
-TASK = """\
-object: {shape: sphere, radius: 0.1}
-workspace:
-  bounds: {x: [-1, 1], y: [-1, 1]}
-start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
-goal: {orientation: [0, 0, 0.4794255, 0.8775826], contact: [0.3, 0.0]}
-planner: {global: RRTConnect, seed: 5, time: 20}
-"""
+TASK = free_ball_task([0.3, 0.0], (0, 0, 0.4794255, 0.8775826), seed=5)
 
 #: Wall-clock measurements: the only fields allowed to differ between runs.
 TIMING_FIELDS = ("planning_time", "global_time")

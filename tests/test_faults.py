@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import free_ball_task
 from ompl_rolling.cli import main as cli_main
 from ompl_rolling.errors import GeodesicNotFound, InvalidInputError
 from ompl_rolling.local.quadrilateral import QuadrilateralError
@@ -28,13 +29,6 @@ TIME_LIMIT = 3.0
 MARGIN = max(1.0, 0.1 * TIME_LIMIT)
 GOAL_CHECKS = {"goal_position", "goal_orientation"}
 SMALL_LOOPS = 0.03  # m, the neighbourhood of the local plans
-BALL_TASK = """\
-object: {shape: sphere, radius: 0.1}
-workspace: {bounds: {x: [-1, 1], y: [-1, 1]}}
-start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
-goal: {orientation: [0, 0, 0.7071068, 0.7071068], contact: [0.3, 0.1]}
-planner: {global: RRTConnect, time: 20.0, seed: 3}
-"""
 
 
 @pytest.fixture(scope="module")
@@ -113,16 +107,21 @@ def sigint_after(delay: float, count: int = 1) -> threading.Timer:
     return timer
 
 
-def test_ctrl_c_stops_planning_and_returns_the_plan_so_far(corridor):
-    task, setup = corridor
-    previous = signal.getsignal(signal.SIGINT)
-    timer = sigint_after(1.0)
+def solve_interrupted(setup, seconds: float = 1.0):
+    """(plan, wall time) of a 60 s solve that gets a SIGINT after ``seconds``."""
+    timer = sigint_after(seconds)
     started = time.perf_counter()
     try:
         plan = setup.solve(time=60.0, seed=1)
     finally:
         timer.cancel()
-    wall = time.perf_counter() - started
+    return plan, time.perf_counter() - started
+
+
+def test_ctrl_c_stops_planning_and_returns_the_plan_so_far(corridor):
+    task, setup = corridor
+    previous = signal.getsignal(signal.SIGINT)
+    plan, wall = solve_interrupted(setup)
     assert wall < 1.0 + MARGIN, wall
     assert plan.stats["interrupted"] and plan.reason.endswith("interrupted") and "time limit" not in plan.reason
     check_partial(task, plan)
@@ -134,14 +133,11 @@ def test_ctrl_c_inside_a_threaded_global_planner(corridor):
     in std::terminate (the process aborts); the first Ctrl-C must stop it cleanly."""
     task, setup = corridor
     setup.set_planner("PRMstar", neighbourhood=SMALL_LOOPS, global_time=20.0)
-    timer = sigint_after(1.0)
-    started = time.perf_counter()
     try:
-        plan = setup.solve(time=60.0, seed=1)
+        plan, wall = solve_interrupted(setup)
     finally:
-        timer.cancel()
         setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
-    assert time.perf_counter() - started < 1.0 + MARGIN
+    assert wall < 1.0 + MARGIN, wall
     assert plan.status == "approximate" and plan.reason == "interrupted"
     assert plan.stats["local_plans"] == 0 and len(plan.s) == 1  # stopped in the global planning
 
@@ -209,7 +205,7 @@ def test_planning_holds_while_another_thread_keeps_its_frames(tmp_path, planner)
     from ompl_rolling.baselines.control import ControlPlannerOptions, solve_with_control_planner
 
     path = tmp_path / "ball.yaml"
-    path.write_text(BALL_TASK)
+    path.write_text(free_ball_task([0.3, 0.1], seed=3))
     task = load_task(path)
     setup = RollingSetup.from_task(task)
     sampler = FrameSampler(threading.get_ident())
