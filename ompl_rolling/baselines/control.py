@@ -33,7 +33,7 @@ from ..errors import InvalidInputError, NumericalFailure
 from ..geometry import _kernels
 from ..geometry.development import DEFAULT_TOLERANCE, MAX_STEPS, develop
 from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_polyline
-from ..planning.planner import add_solution_path
+from ..planning.planner import PlanResultPlanner, add_solution_path
 from ..planning.result import RollingPlan
 from ..planning.space import RollingSpace, RollingValidityChecker, seed_ompl, wrap_angle
 from ..task import DEFAULT_SEED, DEFAULT_TIME
@@ -267,7 +267,7 @@ def certified_prefix(surface, world, start: RollingState, segments, max_step: fl
                       joined([p.x for p in pieces]), joined([p.psi for p in pieces]), ends), len(pieces), int(densified)
 
 
-class ControlBaselinePlanner(ob.Planner):
+class ControlBaselinePlanner(PlanResultPlanner):
     """An OMPL control planner on the rolling kinematics, as a geometric ``ob.Planner``.
 
     Same constructor and ``.result`` (a :class:`RollingPlan`) as
@@ -289,20 +289,8 @@ class ControlBaselinePlanner(ob.Planner):
 
     def __init__(self, si, rolling_space: RollingSpace, problem,
                  options: ControlPlannerOptions = ControlPlannerOptions(), name: str | None = None):
-        super().__init__(si, name or f"Control{options.planner}")
-        self.si = si
-        self.rolling_space = rolling_space
-        self.problem = problem
-        self.options = options
-        self.result: RollingPlan | None = None
+        super().__init__(si, name or f"Control{options.planner}", rolling_space, problem, options)
         self._warm_up()
-
-    def setup(self):
-        super().setup()
-
-    def clear(self):
-        super().clear()
-        self.result = None
 
     def solve(self, ptc):
         started = time.perf_counter()

@@ -120,7 +120,28 @@ class RollingPlannerOptions:
     sparse_solution_path: bool = False
 
 
-class RollingPlanner(ob.Planner):
+class PlanResultPlanner(ob.Planner):
+    """An OMPL planner on a :class:`~.space.RollingSpace` for a :class:`RollingProblem`
+    whose ``solve`` leaves its plan, exact or not, in ``result`` (a :class:`RollingPlan`;
+    None before a solve and after ``clear``)."""
+
+    def __init__(self, si, name: str, rolling_space: RollingSpace, problem: RollingProblem, options):
+        super().__init__(si, name)
+        self.si = si  # stored, not captured in a closure: avoids a reference cycle in nanobind
+        self.rolling_space = rolling_space
+        self.problem = problem
+        self.options = options
+        self.result: RollingPlan | None = None
+
+    def setup(self):
+        super().setup()
+
+    def clear(self):
+        super().clear()
+        self.result = None
+
+
+class RollingPlanner(PlanResultPlanner):
     """OMPL planner of exact rolling motions (see the module docstring).
 
     Parameters
@@ -135,20 +156,8 @@ class RollingPlanner(ob.Planner):
 
     def __init__(self, si, rolling_space: RollingSpace, problem: RollingProblem,
                  options: RollingPlannerOptions = RollingPlannerOptions(), name: str = "RollingLocalLocal"):
-        super().__init__(si, name)
-        self.si = si
-        self.rolling_space = rolling_space
-        self.problem = problem
-        self.options = options
+        super().__init__(si, name, rolling_space, problem, options)
         make_global_planner(options.global_planner, si)  # fail early on a bad name
-        self.result: RollingPlan | None = None
-
-    def setup(self):
-        super().setup()
-
-    def clear(self):
-        super().clear()
-        self.result = None
 
     def solve(self, ptc):
         """Plan until the goal is reached, ``ptc`` fires (the time limit) or, in the main
