@@ -45,7 +45,20 @@ class ConvexBody(Protocol):
         ...
 
     def support(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Support point(s) (..., 3) and support value(s) (...,) in direction(s) ``n`` (..., 3)."""
+        """Support point and value in body direction(s) ``n``.
+
+        Parameters
+        ----------
+        n : array_like, shape (..., 3)
+            Body-frame directions, not necessarily unit, non-zero.
+
+        Returns
+        -------
+        point : ndarray, shape (..., 3)
+            Body point maximising ``q . n̂`` (m).
+        value : ndarray, shape (...,)
+            ``h(n̂) = max q . n̂`` (m).
+        """
         ...
 
     def support_hessian(self, n: np.ndarray) -> np.ndarray:
@@ -110,20 +123,7 @@ class EllipsoidBody:
         return max(self.semi_axes)
 
     def support(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Support point and value in body direction(s) ``n``.
-
-        Parameters
-        ----------
-        n : array_like, shape (..., 3)
-            Body-frame directions, not necessarily unit, non-zero.
-
-        Returns
-        -------
-        point : ndarray, shape (..., 3)
-            Body point maximising ``q . n̂`` (m).
-        value : ndarray, shape (...,)
-            ``h(n̂) = max q . n̂`` (m).
-        """
+        """As :meth:`ConvexBody.support`."""
         u = _unit_directions(n)
         dn = self._d * u
         h = np.sqrt(np.einsum("...i,...i->...", u, dn))
@@ -328,19 +328,7 @@ class ChartBody:
         return self._bounding_radius
 
     def support(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Support point and value in body direction(s) ``n``.
-
-        Parameters
-        ----------
-        n : array_like, shape (..., 3)
-            Body-frame directions, not necessarily unit, non-zero.
-
-        Returns
-        -------
-        point : ndarray, shape (..., 3)
-            Body point maximising ``q . n̂`` (m).
-        value : ndarray, shape (...,)
-            ``h(n̂) = max q . n̂`` (m).
+        """As :meth:`ConvexBody.support`.
 
         Raises
         ------
