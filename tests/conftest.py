@@ -1,4 +1,7 @@
 import math
+import os
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,6 +36,29 @@ def triaxial():
 @pytest.fixture(scope="session", params=["sphere", "spheroid", "triaxial"])
 def surface(request):
     return request.getfixturevalue(request.param)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_concurrently(commands, cwd, timeout: float) -> list[tuple[int, str, str]]:
+    """Run ``commands`` (argument lists) at once, with this checkout's package importable:
+    (exit code, stdout, stderr) of each, in order. A child still running after ``timeout``
+    seconds is killed (and ``subprocess.TimeoutExpired`` raised)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    children = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd,
+                                 env=env) for command in commands]
+    results = []
+    try:
+        for child in children:
+            stdout, stderr = child.communicate(timeout=timeout)
+            results.append((child.returncode, stdout, stderr))
+    finally:
+        for child in children:
+            if child.poll() is None:
+                child.kill()
+                child.communicate()
+    return results
 
 
 #: A quarter turn about the vertical (x, y, z, w).

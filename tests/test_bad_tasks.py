@@ -16,14 +16,13 @@ they turn into failures the day they are fixed (then remove the mark).
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-from conftest import free_ball_task
+from conftest import free_ball_task, run_concurrently
 from ompl_rolling.cli import main as cli_main
 from ompl_rolling.task import TaskError, load_task
 
@@ -173,10 +172,6 @@ def check_message(message: str, path: Path, entry: Bad):
         assert fragment in message, f"{fragment!r} not in {message!r}"
 
 
-def _env():
-    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-
-
 _LOAD_IN_CHILD = """
 import sys
 from ompl_rolling.task import TaskError, load_task
@@ -231,21 +226,9 @@ def test_files_that_may_hang_are_refused_quickly(name, entry, tmp_path):
     """The same two checks, in two concurrent subprocesses that are killed after HANG_TIMEOUT."""
     path = FOLDER / name
     out = tmp_path / "x.json"
-    children = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
-                                 env=_env())
-                for command in ([sys.executable, "-c", _LOAD_IN_CHILD, str(path)],
-                                [sys.executable, "-m", "ompl_rolling.cli", "plan", str(path), "--out", str(out)])]
-    results = []
-    try:
-        for child in children:
-            stdout, stderr = child.communicate(timeout=HANG_TIMEOUT)
-            results.append((child.returncode, stdout, stderr))
-    finally:
-        for child in children:
-            if child.poll() is None:
-                child.kill()
-                child.communicate()
-    (code, stdout, stderr), cli = results
+    (code, stdout, stderr), cli = run_concurrently(
+        [[sys.executable, "-c", _LOAD_IN_CHILD, str(path)],
+         [sys.executable, "-m", "ompl_rolling.cli", "plan", str(path), "--out", str(out)]], ROOT, HANG_TIMEOUT)
     assert code == 0, stderr[-2000:]
     check_message(stdout.strip(), path, entry)
     check_cli_result(cli[0], cli[2], path, out, entry)

@@ -11,14 +11,10 @@ from __future__ import annotations
 
 import json
 import re
-import os
-import subprocess
 import sys
-from pathlib import Path
 
-from conftest import free_ball_task
+from conftest import free_ball_task, run_concurrently
 
-ROOT = Path(__file__).resolve().parents[1]
 
 #: A ball in free space; the goal 0.3 m away and turned by 1 rad about the vertical.
 TASK = free_ball_task([0.3, 0.0], (0, 0, 0.4794255, 0.8775826), seed=5)
@@ -54,25 +50,12 @@ sys.exit(main(["plan", task, "--out", first, "--seed", "5", "--json"])
 def test_same_seed_same_trajectory_in_separate_processes(tmp_path):
     task = tmp_path / "task.yaml"
     task.write_text(TASK)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     runs = ["task seed", "--seed 5", "--seed 6"]
     out = {name: tmp_path / f"{i}.json" for i, name in enumerate(runs)}
     commands = {"A": [sys.executable, "-m", "ompl_rolling.cli", "plan", str(task), "--out", str(out["task seed"]),
                       "--json"],
                 "B": [sys.executable, "-c", TWICE, str(task), str(out["--seed 5"]), str(out["--seed 6"])]}
-    children = {name: subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                       cwd=tmp_path, env=env)
-                for name, command in commands.items()}
-    results = {}
-    try:
-        for name, child in children.items():
-            stdout, stderr = child.communicate(timeout=300)
-            results[name] = (child.returncode, stdout, stderr)
-    finally:
-        for child in children.values():
-            if child.poll() is None:
-                child.kill()
-                child.communicate()
+    results = dict(zip(commands, run_concurrently(commands.values(), tmp_path, 300)))
     for name, (code, stdout, stderr) in results.items():
         assert code == 0, (name, stderr[-3000:])
         assert "Traceback" not in stderr, (name, stderr[-3000:])
