@@ -110,7 +110,8 @@ def _plan(args) -> int:
 
 
 class _PlanProgress:
-    """A progress bar of a solve: how far along γ the steering is, local plans, rolled length."""
+    """A progress bar of a solve: the direct search, how far along γ the steering is (local
+    plans, rolled length), then the shortening."""
 
     def __init__(self, disable: bool):
         self.disable = disable
@@ -125,7 +126,12 @@ class _PlanProgress:
 
     def __call__(self, event: dict) -> None:
         bar = self.bar
-        if event["stage"] == "global":
+        if event["stage"] == "direct":
+            bar.set_description("direct connection")
+        elif event["stage"] == "optimizing":
+            bar.set_description("shortening")
+            bar.set_postfix_str(f"{event['rolled']:.2f} m rolled", refresh=False)
+        elif event["stage"] == "global":
             bar.set_description("planning γ" + (f" (replan {event['replans']})" if event["replans"] else ""))
         else:
             bar.set_description("steering along γ")

@@ -43,10 +43,13 @@ the object's sizes at least 1e-6 m.
     ``global`` (default ``RRTstar``): an OMPL geometric planner's name, one of
     :func:`~ompl_rolling.planning.planner.available_global_planners`; ``time``
     (default 10.0 s, > 0); ``seed`` (default 0, an integer in [0, 2**64 − 1], OMPL's range);
-    ``local: {mode, quanta, neighbourhood}`` (defaults ``tuned``, ``pair``,
+    ``local: {mode, quanta, neighbourhood, loops, size_loops}`` (defaults ``tuned``, ``pair``,
     :func:`~ompl_rolling.local.planner.default_neighbourhood`, 1.5 × the smallest
-    semi-axis; a default is not held to the 1e6 limit on numbers given); ``max_step``
-    (default none: the planner's choice), metres.
+    semi-axis (a default is not held to the 1e6 limit on numbers given), ``lobe`` (or
+    ``quadrilateral``), ``true``: loops sized by the free space); ``max_step``
+    (default none: the planner's choice), metres; ``direct``, ``route``, ``optimize``
+    (booleans, default ``true``: look for a direct connection first; roll along the global
+    path's route turning where there is room; shorten the first exact plan).
 
 Bad input raises :class:`TaskError` (a ``ValueError``) with a one-line message naming
 the field by its path (``goal.orientation``, ``workspace.obstacles[1].size``) and the
@@ -74,6 +77,7 @@ from .errors import ChartDomainError, InvalidInputError, NumericalFailure, short
 from .geometry.surface import Ellipsoid, Sphere, Surface
 from .kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
 from .kinematics.rolling import RollingState
+from .local.families import FAMILIES
 from .local.planner import MODES, QUANTA, default_neighbourhood
 from .world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
 from .world.obstacles import real, vector
@@ -117,6 +121,8 @@ class LocalOptions:
     mode: str
     quanta: str
     neighbourhood: float  # metres
+    loops: str = "lobe"
+    size_loops: bool = True
 
 
 @dataclass(frozen=True)
@@ -128,6 +134,9 @@ class PlannerOptions:
     seed: int
     local: LocalOptions
     max_step: float | None  # metres; None: the planner's choice
+    direct: bool = True  # look for a direct connection first
+    route: bool = True  # roll along γ's route, turning where there is room, before steering
+    optimize: bool = True  # shorten the first exact plan
 
 
 @dataclass(frozen=True, eq=False)
@@ -541,7 +550,8 @@ class _Parser:
                            for k in ("position", "orientation")))
 
     def planner(self, raw, surface: Surface) -> PlannerOptions:
-        m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step"))
+        m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step", "direct", "route",
+                                                   "optimize"))
         from .planning.planner import available_global_planners, unknown_planner_reason  # compiles nothing
 
         name = m.get("global", DEFAULT_GLOBAL_PLANNER)
@@ -554,7 +564,8 @@ class _Parser:
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:
             raise self.error("planner.seed", seed, "expected a non-negative integer below 2**64 (OMPL's seeds "
                                                    "are 64-bit)")
-        local = self.mapping("planner.local", m.get("local", {}), optional=("mode", "quanta", "neighbourhood"))
+        local = self.mapping("planner.local", m.get("local", {}),
+                             optional=("mode", "quanta", "neighbourhood", "loops", "size_loops"))
         mode = local.get("mode", MODES[0])
         if mode not in MODES:
             raise self.error("planner.local.mode", mode, f"expected one of {', '.join(MODES)}")
@@ -565,16 +576,28 @@ class _Parser:
             neighbourhood = self.num("planner.local.neighbourhood", local["neighbourhood"], positive=True)
         else:  # derived from the object's size (already checked): not held to the limits on what is typed in
             neighbourhood = float(default_neighbourhood(surface))
+        loops = local.get("loops", "lobe")
+        if loops not in FAMILIES:
+            raise self.error("planner.local.loops", loops, f"expected one of {', '.join(FAMILIES)}")
         max_step = m.get("max_step")
         if max_step is not None:
             max_step = self.num("planner.max_step", max_step, positive=True)
-        return PlannerOptions(name.strip(), time, int(seed), LocalOptions(mode, quanta, neighbourhood), max_step)
+        switches = {key: self.flag(f"planner.{key}", m.get(key, True)) for key in ("direct", "route", "optimize")}
+        return PlannerOptions(name.strip(), time, int(seed),
+                              LocalOptions(mode, quanta, neighbourhood, loops,
+                                           self.flag("planner.local.size_loops", local.get("size_loops", True))),
+                              max_step, **switches)
 
     # -- values -----------------------------------------------------------------------
     def not_tiny(self, field: str, size: float, value) -> None:
         # Curvatures go as 1/size²: below a micrometre they overflow (and no real object is that small).
         if size < MIN_OBJECT_SIZE:
             raise self.error(field, value, f"expected sizes of at least {MIN_OBJECT_SIZE:g} m")
+
+    def flag(self, field: str, value) -> bool:
+        if not isinstance(value, bool):
+            raise self.error(field, value, "expected true or false")
+        return value
 
     def num(self, field: str, value, positive: bool = False) -> float:
         with self.under(""):

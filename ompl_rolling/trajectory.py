@@ -20,6 +20,13 @@ FORMAT = "ompl_rolling/trajectory-1"
 MAX_CONTACT_STEP = 1e-3
 
 
+def sample_spacing(surface, max_step: float | None = None) -> float:
+    """Spacing (m) of the samples of a planned motion: ``max_step`` if given, else dense
+    (:func:`~ompl_rolling.kinematics.rolling.dense_sample_spacing`) and at most the format's 1 mm."""
+    from .kinematics.rolling import dense_sample_spacing
+    return max_step or min(dense_sample_spacing(surface), MAX_CONTACT_STEP)
+
+
 def object_description(surface) -> dict:
     """The object as the task and trajectory files describe it."""
     radius = getattr(surface, "radius", None)

@@ -74,7 +74,7 @@ TABLE = {
                                       "(got 0.001)"),
     "unknown_key_planner.yaml": bad("planner.timeout: unknown key", "(got 5.0)"),
     "unknown_key_planner_local.yaml": bad("planner.local.neighborhood: unknown key "
-                                          "(expected: mode, quanta, neighbourhood)", "(got 0.16)"),
+                                          "(expected: mode, quanta, neighbourhood, loops, size_loops)", "(got 0.16)"),
     # ---- missing required fields
     "missing_workspace.yaml": bad("workspace: missing required field", "(got ['goal', 'object', 'start'])"),
     "missing_start.yaml": bad("start: missing required field", "(got ['goal', 'object', 'workspace'])"),

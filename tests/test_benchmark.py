@@ -57,6 +57,13 @@ def test_bench_writes_the_database_the_runs_and_the_report(suite, tmp_path, caps
         assert planners == {"geometric_LocalLocal-pair", "geometric_control-RRT"}
         assert db.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 8
         assert db.execute("SELECT COUNT(*) FROM runs WHERE time IS NOT NULL").fetchone()[0] == 8  # OMPL's own
+        # The rolled length as OMPL's optimizing planners report their cost: the run's best
+        # cost and its progress (best cost against time), as Planner Arena plots them.
+        best = db.execute("SELECT r.best_cost, r.rolling_length FROM runs r JOIN plannerConfigs p "
+                          "ON r.plannerid = p.id WHERE p.name = 'geometric_LocalLocal-pair'").fetchall()
+        assert len(best) == 4 and all(cost == pytest.approx(length) for cost, length in best)
+        progress = db.execute("SELECT best_cost, time FROM progress").fetchall()
+        assert len(progress) >= 4 and all(cost > 0 and time > 0 for cost, time in progress)
     rows = read_runs(out / "benchmark.db")
     assert all(r["rolling_status"] in ("exact", "approximate", "none") for r in rows)
     for r in rows:
@@ -66,7 +73,11 @@ def test_bench_writes_the_database_the_runs_and_the_report(suite, tmp_path, caps
 
     report = (out / "report.md").read_text()
     assert "| free_ball | LocalLocal-pair | 2/2 |" in report and "| single_ball | LocalLocal-pair | 2/2 |" in report
-    for name in ("success_vs_time.png", "errors.png", "rolled_length.png"):
+    assert "| efficiency |" in report
+    for r in ours:  # a ball rolls at least max(d, r θ); d + r θ is the reference (see reference_length)
+        assert r["lower_bound"] > 0.25 and r["rolled_length"] >= 0.5 * r["lower_bound"]
+        assert r["cost_history"] and r["cost_history"][-1][1] == pytest.approx(r["rolled_length"])
+    for name in ("success_vs_time.png", "errors.png", "rolled_length.png", "rolled_length_vs_time.png"):
         png = (out / name).read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5_000 and f"]({name})" in report
     assert not list(out.rglob("*.tmp*")), "temporary files left behind"

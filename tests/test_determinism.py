@@ -19,15 +19,18 @@ from conftest import free_ball_task, run_concurrently
 #: A ball in free space; the goal 0.3 m away and turned by 1 rad about the vertical.
 TASK = free_ball_task([0.3, 0.0], (0, 0, 0.4794255, 0.8775826), seed=5)
 
-#: Wall-clock measurements: the only fields allowed to differ between runs.
-TIMING_FIELDS = ("planning_time", "global_time")
+#: Wall-clock measurements: the only fields allowed to differ between runs (at any depth of
+#: the statistics: the direct search's, the optimization's, the cost history's "time").
+TIMING_FIELDS = ("planning_time", "global_time", "time")
 
 
-def without_timing(document: dict) -> dict:
-    stats = dict(document["stats"])
-    for key in TIMING_FIELDS:
-        assert isinstance(stats.pop(key), float)
-    return {**document, "stats": stats}
+def without_timing(value):
+    """``value`` with every timing field removed, at any depth."""
+    if isinstance(value, dict):
+        return {k: without_timing(v) for k, v in value.items() if k not in TIMING_FIELDS}
+    if isinstance(value, list):
+        return [without_timing(v) for v in value]
+    return value
 
 
 def without_timing_bytes(raw: bytes) -> tuple[bytes, int]:
@@ -75,7 +78,7 @@ def test_same_seed_same_trajectory_in_separate_processes(tmp_path):
         assert a["stats"][key] == b["stats"][key], key
     # ... byte for byte.
     (a_bytes, a_count), (b_bytes, b_count) = without_timing_bytes(raw["task seed"]), without_timing_bytes(raw["--seed 5"])
-    assert a_bytes == b_bytes and a_count == b_count == len(TIMING_FIELDS)
+    assert a_bytes == b_bytes and a_count == b_count >= 2
     for summary in (summaries["task seed"], summaries["--seed 5"]):
         summary.pop("planning_time")
         summary.pop("out"), summary.pop("figure")
@@ -102,6 +105,7 @@ def test_seed_0_plans_as_seed_1_every_time(tmp_path):
     path = tmp_path / "task.yaml"
     path.write_text(TASK)
     setup = RollingSetup.from_task(load_task(path))
+    setup.set_planner("RRTConnect", direct=False)  # the direct connection uses no random numbers
     zero, other, zero_again, one = (setup.solve(time=20.0, seed=seed) for seed in (0, 7, 0, 1))
     assert zero.status == "exact"
     # The global planner's work tells the random streams apart (in free space γ is

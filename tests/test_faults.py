@@ -16,7 +16,6 @@ import pytest
 from conftest import free_ball_task
 from ompl_rolling.cli import main as cli_main
 from ompl_rolling.errors import GeodesicNotFound, InvalidInputError
-from ompl_rolling.local.quadrilateral import QuadrilateralError
 from ompl_rolling.planning import RollingSetup
 from ompl_rolling.planning.planner import _Interrupts
 from ompl_rolling.task import load_task
@@ -29,6 +28,10 @@ TIME_LIMIT = 3.0
 MARGIN = max(1.0, 0.1 * TIME_LIMIT)
 GOAL_CHECKS = {"goal_position", "goal_orientation"}
 SMALL_LOOPS = 0.03  # m, the neighbourhood of the local plans
+#: The first release's steering with small loops: quadrilaterals in a neighbourhood of 3 cm, no
+#: direct connection, no route, no shortening: slow enough for the time limits here.
+SLOW = {"neighbourhood": SMALL_LOOPS, "loops": "quadrilateral", "size_loops": False, "direct": False,
+        "route": False, "optimize": False}
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +40,7 @@ def corridor():
     come at once (about 0.1 s each), the goal takes about 7 s (idle machine): more than the limits here."""
     task = load_task(CORRIDOR)
     setup = RollingSetup.from_task(task)  # compiles the kernels: not charged to any time limit
-    setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
+    setup.set_planner("RRTConnect", **SLOW)
     return task, setup
 
 
@@ -79,13 +82,13 @@ def test_the_time_limit_stops_planning_within_its_margin(corridor):
 
 def test_the_global_planner_gets_no_more_than_the_remaining_time(corridor):
     task, setup = corridor
-    setup.set_planner("RRTstar", neighbourhood=SMALL_LOOPS, global_time=30.0)  # anytime: it would use all 30 s
+    setup.set_planner("RRTstar", **SLOW, global_time=30.0)  # anytime: it would use all 30 s
     try:
         started = time.perf_counter()
         plan = setup.solve(time=1.0, seed=1)
         wall = time.perf_counter() - started
     finally:
-        setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
+        setup.set_planner("RRTConnect", **SLOW)
     assert wall <= 1.0 + MARGIN, wall
     assert plan.reason == "time limit" and plan.stats["local_plans"] == 0
 
@@ -132,11 +135,11 @@ def test_ctrl_c_inside_a_threaded_global_planner(corridor):
     """PRM* solves in two threads: a KeyboardInterrupt raised in its validity checks would end
     in std::terminate (the process aborts); the first Ctrl-C must stop it cleanly."""
     task, setup = corridor
-    setup.set_planner("PRMstar", neighbourhood=SMALL_LOOPS, global_time=20.0)
+    setup.set_planner("PRMstar", **SLOW, global_time=20.0)
     try:
         plan, wall = solve_interrupted(setup)
     finally:
-        setup.set_planner("RRTConnect", neighbourhood=SMALL_LOOPS)
+        setup.set_planner("RRTConnect", **SLOW)
     assert wall < 1.0 + MARGIN, wall
     assert plan.status == "approximate" and plan.reason == "interrupted"
     assert plan.stats["local_plans"] == 0 and len(plan.s) == 1  # stopped in the global planning
@@ -171,7 +174,7 @@ def test_a_second_ctrl_c_aborts_hard_but_never_inside_ompl():
 SHORT_CORRIDOR = CORRIDOR.read_text().replace(
     "goal: {orientation: [0, 0, 0.7071068, 0.7071068], contact: [1.0, 0.0]}",
     "goal: {orientation: [0, 0.1494381, 0, 0.9887711], contact: [0.15, 0.0]}").replace(
-    "global: RRTstar, time: 120.0", "global: RRTConnect, time: 60.0")
+    "global: RRTstar, time: 120.0", "global: RRTConnect, time: 60.0, direct: false, route: false, optimize: false")
 
 
 class FrameSampler(threading.Thread):
@@ -226,8 +229,9 @@ def test_planning_holds_while_another_thread_keeps_its_frames(tmp_path, planner)
 
 
 def test_numerical_failures_shrink_the_step_and_are_counted(tmp_path, capsys, monkeypatch, corridor):
-    """A geodesic that does not converge (Step 1) and a quadrilateral past its range (Steps 2, 3),
-    once each: both local plans are rejected, counted, and replaced by verified ones."""
+    """A geodesic that does not converge (Step 1) and a loop past its range (Steps 2, 3), once
+    each: both local plans are rejected, counted, and replaced by verified ones."""
+    import ompl_rolling.local.families as families
     import ompl_rolling.local.planner as local
 
     task_file = tmp_path / "short.yaml"
@@ -237,20 +241,21 @@ def test_numerical_failures_shrink_the_step_and_are_counted(tmp_path, capsys, mo
     def steering() -> bool:  # inside a local plan of the steering, not the setup's warm-up
         return local._SHOULD_STOP.get() is not None
 
-    def failing(name, original, error):
+    def failing(owner, name, error):
+        original = getattr(owner, name)
+
         def wrapper(*args, **kwargs):
             if steering() and name not in injected:
                 injected.append(name)
-                raise error(*args)
+                raise error()
             return original(*args, **kwargs)
-        monkeypatch.setattr(local, name, wrapper)
+        monkeypatch.setattr(owner, name, wrapper)
 
-    failing("log_map", local.log_map, lambda *a: GeodesicNotFound("the shooting did not converge (injected)"))
-    failing("geodesic_quadrilateral", local.geodesic_quadrilateral,
-            lambda surface, base, psi, theta, rho: QuadrilateralError(base, theta, rho, "past its range (injected)"))
+    failing(local, "log_map", lambda: GeodesicNotFound("the shooting did not converge (injected)"))
+    failing(families.LobeLoops, "loop", lambda: families.LoopConstructionError("past its range (injected)"))
     out = tmp_path / "traj.json"
     assert cli_main(["plan", str(task_file), "--out", str(out), "--json"]) == 0
-    assert sorted(injected) == ["geodesic_quadrilateral", "log_map"]
+    assert sorted(injected) == ["log_map", "loop"]
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["status"] == "exact" and summary["rejected_local_plans"]["numerical"] == 2, summary
     doc = json.loads(out.read_text())

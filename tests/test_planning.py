@@ -96,6 +96,7 @@ def test_rolling_planner_under_simple_setup_and_benchmark(tmp_path, monkeypatch,
     benchmark = ot.Benchmark(ss, "corridor-short")
     benchmark.addPlanner(setup.make_planner())
     request = ot.Request(60.0, 4096.0, 2)
+    request.simplify = False  # OMPL would shortcut the rolled path as if it were holonomic (the runner does the same)
     benchmark.benchmark(request)
     log = tmp_path / "benchmark.log"
     benchmark.saveResultsToFile(str(log))
@@ -117,8 +118,9 @@ def test_the_shipped_corridor_variants_solve(name):
 
 @pytest.mark.parametrize("name", ["free_sphere_11", "free_sphere_15"])
 def test_a_goal_contact_near_the_charts_pole(name):
-    """The ball's goal contact is 0.16 or 0.32 rad from a pole of its chart: full-size loops
-    there leave the chart, smaller ones (the steering's last loop shrinks) fit."""
+    """The ball's goal contact is 0.16 or 0.32 rad from a pole of its chart, where the loops
+    must be small to stay in the chart: without the direct connection, the route or the
+    steering still get there exactly, and the shortening makes the plan short."""
     from pathlib import Path
 
     from ompl_rolling.task import load_task
@@ -127,9 +129,10 @@ def test_a_goal_contact_near_the_charts_pole(name):
     lower, upper = task.surface.domain.lower[0], task.surface.domain.upper[0]
     assert min(task.goal.u[0] - lower, upper - task.goal.u[0]) < 0.35  # rad: the goal contact is near a pole
     setup = RollingSetup.from_task(task)
+    setup.set_planner("RRTConnect", direct=False)
     plan = setup.solve(time=60.0, seed=task.planner.seed)  # RRTConnect: the first γ found
     check(plan, task.world)
-    assert plan.stats["rejected_local_plans"]["numerical"] > 0  # the full-size loops were tried first
+    assert "direct" not in plan.stats and plan.stats["rolled_length"] < 2.0
 
 
 @pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar"])

@@ -31,6 +31,8 @@ EXTRA_COLUMNS = {
     "rolling_collision_checks": "INTEGER",
     "rolling_seed": "INTEGER",
     "rolling_reason": "TEXT",
+    "rolling_corners": "INTEGER",
+    "rolling_lower_bound": "REAL",
 }
 
 
@@ -39,7 +41,8 @@ def _values(record) -> list:
         return float(x) if math.isfinite(x) else None
     return [record.group, record.status, int(record.verified), int(record.exact_verified),
             finite(record.position_error), finite(record.orientation_error), record.planning_time,
-            record.rolled_length, record.maneuvers, record.collision_checks, record.seed, record.reason]
+            record.rolled_length, record.maneuvers, record.collision_checks, record.seed, record.reason,
+            record.corners, finite(record.lower_bound)]
 
 
 def write_database(records, destination: Path, log_folder: Path) -> Path:

@@ -5,8 +5,11 @@ Every one is an ``ob.Planner`` on the same ``og.SimpleSetup`` (the task's
 alike, and every one leaves its :class:`~ompl_rolling.planning.result.RollingPlan`
 in ``planner.result``:
 
-- ``LocalLocal-pair``: this package's planner (tuned loops, pair quanta);
+- ``LocalLocal-pair``: this package's planner as it comes (direct connection, route,
+  loops sized by the free space, pair quanta, anytime shortening);
 - ``LocalLocal-commutator``: the same with the paper's commutator quanta;
+- ``LocalLocal-quadrilateral``: the first release's planner: the local-local steering alone,
+  with geodesic quadrilaterals of a fixed size, no direct connection, route or shortening;
 - ``Continuation``: the same iterative scheme with a continuation (Newton) local step
   in place of Steps 1–3;
 - ``control-RRT``, ``control-KPIECE1``, ...: OMPL's control planners on the rolling
@@ -22,13 +25,13 @@ import dataclasses
 from ..errors import InvalidInputError
 
 
-def _rolling_planner(name: str, **steering):
+def _rolling_planner(name: str, planner: dict | None = None, **steering):
     def make(setup, time: float):
         from ..planning.planner import RollingPlanner, default_global_time
         options = setup.options
         options = dataclasses.replace(options, steering=dataclasses.replace(options.steering, **steering),
                                       global_time=options.global_time or default_global_time(time),
-                                      sparse_solution_path=True)
+                                      sparse_solution_path=True, **(planner or {}))
         return RollingPlanner(setup.si, setup.rolling_space, setup.problem, options, name=name)
     return make
 
@@ -52,6 +55,9 @@ def compared_planners() -> dict:
     planners = {
         "LocalLocal-pair": _rolling_planner("LocalLocal-pair", quanta="pair"),
         "LocalLocal-commutator": _rolling_planner("LocalLocal-commutator", quanta="commutator"),
+        "LocalLocal-quadrilateral": _rolling_planner(
+            "LocalLocal-quadrilateral", dict(direct=False, route=False, optimize=False),
+            loops="quadrilateral", size_loops=False),
         "Continuation": _rolling_planner("Continuation", local_method="continuation"),
     }
     for kind in _control_planner_names():

@@ -16,6 +16,10 @@ def _median(values) -> float:
     return float(np.median(values)) if values else math.nan
 
 
+def _positive(x) -> bool:
+    return x is not None and math.isfinite(x) and x > 0
+
+
 def _fmt(x, spec=".3g") -> str:
     return "–" if x is None or not math.isfinite(x) else format(x, spec)
 
@@ -43,7 +47,9 @@ def summarize(records: list[dict]) -> list[dict]:
             "approx_position_error": _median([r["position_error"] for r in approximate]),
             "approx_orientation_error": _median([r["orientation_error"] for r in approximate]),
             "rolled_length": _median([r["rolled_length"] for r in exact]),
+            "efficiency": _median([r["rolled_length"] / r["lower_bound"] for r in exact if _positive(r.get("lower_bound"))]),
             "maneuvers": _median([r["maneuvers"] for r in exact]),
+            "corners": _median([r.get("corners") for r in exact]),
             "collision_checks": _median([r["collision_checks"] for r in runs]),
         })
     order = {p: i for i, p in enumerate(dict.fromkeys(r["planner"] for r in records))}
@@ -53,22 +59,22 @@ def summarize(records: list[dict]) -> list[dict]:
 def markdown_table(rows: list[dict]) -> str:
     head = ("| task | planner | exact | approx. | failed | median time (s) | median time, exact (s) "
             "| approx.: median position error (m) | approx.: median orientation error (rad) "
-            "| rolled length, exact (m) | maneuvers | collision checks |")
+            "| rolled length, exact (m) | efficiency | maneuvers | corners | collision checks |")
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
     for r in rows:
         lines.append(
             f"| {r['task']} | {r['planner']} | {r['exact']}/{r['runs']} | {r['approximate']} | {r['failed']} "
             f"| {_fmt(r['median_time'], '.2f')} | {_fmt(r['median_time_exact'], '.2f')} "
             f"| {_fmt(r['approx_position_error'])} | {_fmt(r['approx_orientation_error'])} "
-            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['maneuvers'], '.0f')} "
-            f"| {_fmt(r['collision_checks'], '.0f')} |")
+            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['efficiency'], '.2f')} | {_fmt(r['maneuvers'], '.0f')} "
+            f"| {_fmt(r['corners'], '.0f')} | {_fmt(r['collision_checks'], '.0f')} |")
     return "\n".join(lines)
 
 
 def write_report(records: list[dict], folder: Path, *, title: str, command: str, elapsed: float,
                  database: Path | None) -> Path:
     """``folder/report.md`` and its plots (``success_vs_time.png``, ``errors.png``,
-    ``rolled_length.png``)."""
+    ``rolled_length.png``, ``rolled_length_vs_time.png``)."""
     rows = summarize(records)
     plots = _plots(records, folder)
     unverified = sum(r["unverified"] for r in rows)
@@ -80,7 +86,11 @@ def write_report(records: list[dict], folder: Path, *, title: str, command: str,
             "A run is **exact** when its final errors are within the task's tolerance and the independent "
             "verifier (rigid-body poses: resting, no slip, no spin, dense sampling, obstacles, start and goal) "
             "accepts the whole motion. Approximate runs are counted apart, with the median of their final "
-            "errors. Times are planning times; rolled length and maneuvers are medians over the exact runs.", "",
+            "errors. Times are planning times; rolled length, maneuvers and corners (heading jumps of the plane "
+            "path, where a robot must stop) are medians over the exact runs. **Efficiency** is rolled length / "
+            "(plane distance + smallest half-width of the body × rotation angle from start to goal): 1 is the "
+            "reference of translating and turning one after the other (a plan that does both at once can score "
+            "below 1).", "",
             markdown_table(rows), "",
             f"Motions that failed the verifier's rolling or collision checks: {unverified}.", ""]
     if errors:
@@ -153,4 +163,23 @@ def _plots(records: list[dict], folder: Path) -> list[str]:
     ax.set_xticklabels(groups, rotation=15)
     ax.legend(fontsize="small")
     names.append(save_figure_atomic(fig, folder / "rolled_length.png", dpi=100).name)
+
+    # The anytime optimization: rolled length of the best plan so far against planning time.
+    histories = [r for r in records if r.get("cost_history") and r["exact_verified"]]
+    if histories:
+        fig = Figure(figsize=(4.2 * columns, 3.2 * rows), layout="constrained")
+        for k, group in enumerate(groups):
+            ax = fig.add_subplot(rows, columns, k + 1)
+            for p in planners:
+                for j, r in enumerate(r for r in histories if r["group"] == group and r["planner"] == p):
+                    t, cost = np.array(r["cost_history"], dtype=float).T
+                    t = np.append(t, r["planning_time"])
+                    cost = np.append(cost, cost[-1])
+                    ax.step(t, cost, where="post", color=colors[p], alpha=0.6, lw=1, label=p if j == 0 else None)
+            ax.set(title=group, xlabel="planning time (s)", ylabel="rolled length (m)", yscale="log")
+        for ax in fig.axes:
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize="small")
+                break
+        names.append(save_figure_atomic(fig, folder / "rolled_length_vs_time.png", dpi=100).name)
     return names

@@ -15,8 +15,10 @@ import math
 import re
 import tempfile
 import traceback
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from ..errors import InvalidInputError
 
@@ -74,6 +76,9 @@ class RunRecord:
     reason: str
     failures: list
     log: str  # the OMPL Benchmark log's text
+    corners: int = 0  # heading jumps of the plane path: where a robot must stop
+    lower_bound: float = math.nan  # the efficiency's reference length d + r θ (m), see reference_length
+    cost_history: list = field(default_factory=list)  # [(planning time s, rolled length m)], as it improved
 
 
 def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float | None) -> list[RunSpec]:
@@ -87,9 +92,9 @@ def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float |
     """
     from ..task import MAX_SEED, load_task
 
-    for field, value in (("--runs", runs), ("--set-runs", set_runs)):
+    for name, value in (("--runs", runs), ("--set-runs", set_runs)):
         if not (isinstance(value, int) and value >= 1):
-            raise InvalidInputError(field, value, "expected an integer ≥ 1")
+            raise InvalidInputError(name, value, "expected an integer ≥ 1")
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
         raise InvalidInputError("--time", time_limit, "expected a positive number of seconds")
     files = discover_tasks(paths)
@@ -134,13 +139,49 @@ def discover_tasks(paths) -> list[Path]:
 _SETUPS: dict = {}  # per worker process: task path → (task, RollingSetup), built once
 
 
+def smallest_half_width(surface, directions: int = 400) -> float:
+    """Half the body's smallest width, min over n of (h(n) + h(−n)) / 2 with h its support
+    function (m): an ellipsoid's smallest semi-axis, a sphere's radius. Sampled on the
+    coordinate axes and a Fibonacci sphere of ``directions``, so for other bodies it may
+    exceed the true minimum by a little (a bound that is a little generous to the plans)."""
+    k = np.arange(directions) + 0.5
+    z = 1.0 - 2.0 * k / directions
+    phi = math.pi * (1.0 + math.sqrt(5.0)) * k
+    rho = np.sqrt(1.0 - z * z)
+    normals = np.vstack([np.eye(3), np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])])
+
+    from ..verification import body_of
+
+    body = body_of(surface)  # its support map has no chart, hence no poles
+
+    def support(n):
+        points, _ = body.support(n)
+        return np.einsum("ij,ij->i", points, n)
+    return float(np.min(0.5 * (support(normals) + support(-normals))))
+
+
+def reference_length(task) -> float:
+    """``d + r θ``: the plane distance from start to goal contact plus the body's smallest
+    half-width times the rotation angle between start and goal (m), what a ball needs to
+    translate and to turn one after the other. The report's efficiency is rolled length /
+    this. It is a reference, not a strict bound: a rolled length L only has to exceed
+    ``max(d, θ / κ_max)`` (κ_max the largest curvature of the surface: the body turns at
+    most κ_max per metre), so a plan that turns while it travels can score below 1.
+    """
+    from ..kinematics.pose import rotation_angle
+
+    (R_start, contact_start), (R_goal, contact_goal) = task.start_pose, task.goal_pose
+    distance = float(np.linalg.norm(np.asarray(contact_goal) - np.asarray(contact_start)))
+    return distance + smallest_half_width(task.surface) * float(rotation_angle(R_start, R_goal))
+
+
 def _setup_for(path: str):
     from ..planning import RollingSetup
     from ..task import load_task
 
     if path not in _SETUPS:
         task = load_task(path)
-        _SETUPS[path] = (task, RollingSetup.from_task(task, log_level="LOG_NONE"))
+        _SETUPS[path] = (task, RollingSetup.from_task(task, log_level="LOG_NONE"), reference_length(task))
     return _SETUPS[path]
 
 
@@ -160,7 +201,7 @@ def _run(spec: RunSpec) -> RunRecord:
     from ..planning.space import seed_ompl
     from .planners import compared_planners
 
-    task, setup = _setup_for(spec.task)
+    task, setup, lower_bound = _setup_for(spec.task)
     planner = compared_planners()[spec.planner](setup, spec.time)
     benchmark = ot.Benchmark(setup.simple_setup, spec.experiment)
     benchmark.addPlanner(planner)
@@ -185,8 +226,9 @@ def _run(spec: RunSpec) -> RunRecord:
         return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, "none", False, False,
                          errors["position"], errors["orientation"],
                          plan.stats["planning_time"] if plan else spec.time, 0.0, 0, 0,
-                         plan.reason if plan else "no result", [], log_text)
+                         plan.reason if plan else "no result", [], log_text, lower_bound=lower_bound)
     R, t = plan.poses()
+    history = [(float(h["time"]), float(h["rolled_length"])) for h in plan.stats.get("cost_history", [])]
     report = task.verify(R, t, plan.x)
     failures = [c.line() for c in report.checks if not c.passed and not c.name.startswith("goal_")]
     return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, plan.status,
@@ -194,7 +236,33 @@ def _run(spec: RunSpec) -> RunRecord:
                      plan.final_error["position"], plan.final_error["orientation"],
                      float(plan.stats["planning_time"]), float(plan.stats["rolled_length"]),
                      int(plan.stats["maneuvers"]), int(plan.stats.get("collision_checks", 0)), plan.reason,
-                     failures, log_text)
+                     failures, with_cost_progress(log_text, history), corners=int(plan.stats.get("corners", 0)),
+                     lower_bound=lower_bound, cost_history=history)
+
+
+def with_cost_progress(log_text: str, history) -> str:
+    """The run's OMPL log with its cost as OMPL's optimizing planners report it: a run
+    property ``best cost`` (the final rolled length, m) and the progress properties
+    ``best cost`` and ``time`` at each improvement, as Planner Arena plots them.
+
+    OMPL's Python planners cannot register progress properties, and its post-run callback
+    sees a copy of the run's properties, so the log written for this one-run experiment is
+    completed here, in OMPL's format (header counts, ``v; `` run values, ``v,t,;`` samples).
+    """
+    if not history or not log_text.rstrip().endswith("\n."):
+        return log_text
+    lines = log_text.rstrip().split("\n")[:-1]  # without the planner's closing "."
+    count_at = next(i for i in range(len(lines) - 1, -1, -1) if lines[i].endswith("properties for each run"))
+    count = int(lines[count_at].split()[0])
+    runs_at = count_at + count + 1
+    if lines[runs_at] != "1 runs":
+        return log_text
+    lines[count_at] = f"{count + 1} properties for each run"
+    lines.insert(count_at + 1 + count, "best cost REAL")
+    lines[runs_at + 2] += f"{history[-1][1]!r}; "
+    samples = "".join(f"{cost!r},{t!r},;" for t, cost in history)
+    lines += ["2 progress properties for each run", "best cost REAL", "time REAL", "1 runs", samples, "."]
+    return "\n".join(lines) + "\n"
 
 
 def check_run_options(jobs, backend) -> None:

@@ -113,9 +113,11 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
         raise InvalidInputError("x0", x0.tolist(), "expected a finite plane point (x, y)")
     if not math.isfinite(psi0):
         raise InvalidInputError("psi0", psi0, "expected a finite angle")
-    headings = np.atleast_1d(np.asarray(headings, dtype=float))
-    lengths = np.atleast_1d(np.asarray(lengths, dtype=float))
-    curvatures = np.zeros_like(lengths) if curvatures is None else np.atleast_1d(np.asarray(curvatures, dtype=float))
+    # Contiguous: numba compiles a kernel per array layout, and columns of a table are strided.
+    headings = np.ascontiguousarray(np.atleast_1d(np.asarray(headings, dtype=float)))
+    lengths = np.ascontiguousarray(np.atleast_1d(np.asarray(lengths, dtype=float)))
+    curvatures = (np.zeros_like(lengths) if curvatures is None
+                  else np.ascontiguousarray(np.atleast_1d(np.asarray(curvatures, dtype=float))))
     if not (headings.ndim == 1 and headings.shape == lengths.shape == curvatures.shape):
         raise InvalidInputError("segments", (headings.shape, lengths.shape, curvatures.shape),
                                 "headings, lengths and curvatures must be 1-D of equal length")

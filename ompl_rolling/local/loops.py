@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..geometry.surface import Surface
+from ..kinematics.plane_paths import plane_pieces, reversed_path
 from .quadrilateral import Quadrilateral
 
 __all__ = ["Loop", "commutator", "compose"]
@@ -49,8 +50,9 @@ class Loop:
         Chart coordinates of the base point.
     psi_ref : float
         State angle ψ (radians) for which ``segments`` and ``v`` hold.
-    segments : (n, 2)
-        Plane polyline rows ``(heading rad, length m)`` rolled from ``(base, x, psi_ref)``.
+    segments : (n, 2) or (n, 3)
+        Plane polyline rows ``(heading rad, length m)``, or pieces with a curvature (1/m) for
+        loops with arcs, rolled from ``(base, x, psi_ref)``.
     v : (2,)
         Predicted translation of the plane contact for that start, metres.
     dpsi : float
@@ -72,9 +74,9 @@ class Loop:
         v = np.array(self.v, dtype=float)
         if base.shape != (2,) or not np.all(np.isfinite(base)):
             raise InvalidInputError("base", base.tolist(), "expected two finite chart coordinates")
-        if seg.ndim != 2 or seg.shape[1] != 2 or not np.all(np.isfinite(seg)) or np.any(seg[:, 1] < 0):
+        if seg.ndim != 2 or seg.shape[1] not in (2, 3) or not np.all(np.isfinite(seg)) or np.any(seg[:, 1] < 0):
             raise InvalidInputError("segments", seg.tolist(),
-                                    "expected finite rows (heading, length) with lengths >= 0")
+                                    "expected finite rows (heading, length[, curvature]) with lengths >= 0")
         if v.shape != (2,) or not np.all(np.isfinite(v)):
             raise InvalidInputError("v", v.tolist(), "expected a finite plane vector (2,)")
         for name in ("psi_ref", "dpsi"):
@@ -109,7 +111,7 @@ class Loop:
         return _as_vector(_as_complex(self.v) * np.exp(-1j * (psi - self.psi_ref))), self.dpsi
 
     def segments_at(self, psi: float) -> np.ndarray:
-        """Plane polyline (n, 2) ``(heading rad, length m)`` rolling this loop from ψ (radians).
+        """The loop's rows (n, 2) or (n, 3) (see ``segments``) rolling it from ψ (radians).
 
         Headings are shifted by ``−(ψ − ψ_ref)`` and wrapped to (−π, π].
         """
@@ -132,8 +134,8 @@ class Loop:
         are these in reverse order with headings + π, valid at that ψ; expressed at
         ``psi_ref`` they turn by ``+Δψ``.
         """
-        seg = self.segments[::-1].copy()
-        seg[:, 0] = _wrap(seg[:, 0] + math.pi + self.dpsi)
+        seg = reversed_path(self.segments) if self.segments.shape[1] == 3 else self.segments[::-1] + [math.pi, 0.0]
+        seg[:, 0] = _wrap(seg[:, 0] + self.dpsi)
         v = -_as_complex(self.v) * np.exp(1j * self.dpsi)
         return Loop(self.surface, self.base, self.psi_ref, seg, _as_vector(v), -self.dpsi)
 
@@ -149,7 +151,7 @@ class Loop:
         if n == 0:
             return Loop.identity(self.surface, self.base, self.psi_ref)
         starts = self.psi_ref + self.dpsi * np.arange(n)
-        seg = np.concatenate([self.segments_at(p) for p in starts])
+        seg = np.concatenate([self.segments_at(p) for p in starts])  # the same width throughout
         v = _as_complex(self.v) * np.sum(np.exp(-1j * self.dpsi * np.arange(n)))
         return Loop(self.surface, self.base, self.psi_ref, seg, _as_vector(v), n * self.dpsi)
 
@@ -187,9 +189,10 @@ def compose(*loops: Loop) -> Loop:
     psi = first.psi_ref
     v = 0j
     pieces = []
+    arcs = any(loop.segments.shape[1] == 3 for loop in order)
     for loop in order:
         v += _as_complex(loop.xi_at(psi)[0])
-        pieces.append(loop.segments_at(psi))
+        pieces.append(plane_pieces(loop.segments_at(psi)) if arcs else loop.segments_at(psi))
         psi += loop.dpsi
     # fsum: Δψ of a commutator is exactly 0, not a round-off residue.
     dpsi = math.fsum(loop.dpsi for loop in order)

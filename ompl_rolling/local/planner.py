@@ -36,12 +36,13 @@ import numpy as np
 
 from ..errors import InvalidInputError, NumericalFailure, OmplRollingError
 from ..geometry.surface import Surface
-from ..kinematics.rolling import RolledPath, RollingState, roll_polyline
+from ..kinematics.plane_paths import plane_pieces
+from ..kinematics.rolling import RolledPath, RollingState, roll_path
 from ..geometry.development import plane_heading
 from ..geometry.geodesics import log_map
 from .lattice import closest_lattice_vector, covering_radius, interleaved_order
 from .loops import Loop, commutator, compose
-from .quadrilateral import QuadrilateralError, geodesic_quadrilateral
+from .families import FAMILIES, LoopConstructionError, loop_family
 
 MODES = ("tuned", "paper")
 
@@ -103,7 +104,8 @@ class LocalPlan:
 
     Attributes
     ----------
-    segments : (n, 2) plane polyline (heading rad, length m) from ``start``.
+    segments : (n, 2) plane polyline (heading rad, length m) from ``start``, or (n, 3) plane
+        pieces with a curvature (1/m) for paths with arcs.
     predicted : the final state predicted from the loops' actions, before rolling.
     final : the final state of the rolled plan.
     errors : final errors ``{"u": m, "x": m, "psi": rad}`` of the rolled plan.
@@ -142,9 +144,19 @@ class LocalPlan:
 def rolled_plan(surface, start: RollingState, goal: RollingState, tolerance: LocalTolerance, segments,
                 predicted: RollingState, maneuvers: int, predicted_maneuvers: int, steps: dict,
                 max_step: float | None) -> LocalPlan:
-    """Roll the plane polyline ``segments`` from ``start`` (samples at most ``max_step``
-    apart) into a :class:`LocalPlan`: its final state, errors to ``goal`` and excursion."""
-    path = roll_polyline(surface, start, segments if len(segments) else np.zeros((1, 2)), max_step=max_step)
+    """Roll the plane path ``segments`` from ``start`` (samples at most ``max_step`` apart)
+    into a :class:`LocalPlan`: its final state, errors to ``goal`` and excursion."""
+    path = roll_path(surface, start, segments if len(segments) else np.zeros((1, 2)), max_step=max_step)
+    return plan_of_path(surface, start, goal, tolerance, segments, path, maneuvers=maneuvers,
+                        predicted_maneuvers=predicted_maneuvers, steps=steps, predicted=predicted)
+
+
+def plan_of_path(surface, start: RollingState, goal: RollingState, tolerance: LocalTolerance, segments,
+                 path: RolledPath, *, maneuvers: int, steps: dict, predicted_maneuvers: int | None = None,
+                 predicted: RollingState | None = None) -> LocalPlan:
+    """A :class:`LocalPlan` of the plane path ``segments`` already rolled from ``start`` into
+    ``path``: its final state, errors to ``goal`` and excursion (``predicted`` defaults to the
+    final state, ``predicted_maneuvers`` to ``maneuvers``)."""
     final = path.final_state
     errors = {"u": float(np.linalg.norm(surface.point(final.u) - surface.point(goal.u))),
               "x": float(np.linalg.norm(final.x - goal.x)),
@@ -152,9 +164,11 @@ def rolled_plan(surface, start: RollingState, goal: RollingState, tolerance: Loc
     excursion = {"u": float(np.max(np.linalg.norm(surface.point(path.u) - surface.point(start.u), axis=1))),
                  "x": float(np.max(np.linalg.norm(path.x - start.x, axis=1))),
                  "psi": float(np.max(np.abs(path.psi - start.psi)))}
-    return LocalPlan(start=start, goal=goal, tolerance=tolerance, segments=segments, predicted=predicted,
-                     final=final, errors=errors, excursion=excursion, maneuvers=maneuvers,
-                     predicted_maneuvers=predicted_maneuvers, steps=steps, path=path)
+    return LocalPlan(start=start, goal=goal, tolerance=tolerance, segments=segments,
+                     predicted=final if predicted is None else predicted, final=final, errors=errors,
+                     excursion=excursion, maneuvers=maneuvers,
+                     predicted_maneuvers=maneuvers if predicted_maneuvers is None else predicted_maneuvers,
+                     steps=steps, path=path)
 
 
 @dataclass(frozen=True)
@@ -173,6 +187,10 @@ class LocalLocalPlanner:
     max_step : sample spacing of the rolled trajectory (default: dense_sample_spacing).
     orientation : plane heading (rad) of the first translation quantum: turning it turns
         where the Step 3 loops swing out (the steering tries several near obstacles).
+    loops : the loop family of Steps 2 and 3 (:mod:`.families`): ``"quadrilateral"`` (the
+        paper's geodesic quadrilaterals) or ``"lobe"`` (sector-shaped loops with an arc: at the
+        same tilt of the normal, about 1.7× the translation of a rotation-free pair per metre
+        rolled, 9 % against 5 % on the paper's spheroid at a 42° tilt).
     """
 
     surface: Surface
@@ -182,6 +200,7 @@ class LocalLocalPlanner:
     max_maneuvers: int = 20_000
     max_step: float | None = None
     orientation: float = 0.0
+    loops: str = "quadrilateral"
 
     def __post_init__(self):
         if not (isinstance(self.neighbourhood, (int, float)) and math.isfinite(self.neighbourhood)
@@ -191,6 +210,8 @@ class LocalLocalPlanner:
             raise InvalidInputError("mode", self.mode, f"expected one of {MODES}")
         if self.quanta not in QUANTA:
             raise InvalidInputError("quanta", self.quanta, f"expected one of {QUANTA}")
+        if self.loops not in FAMILIES:
+            raise InvalidInputError("loops", self.loops, f"expected one of {tuple(FAMILIES)}")
         if not (isinstance(self.max_maneuvers, int) and self.max_maneuvers > 0):
             raise InvalidInputError("max_maneuvers", self.max_maneuvers, "expected a positive integer")
 
@@ -254,6 +275,8 @@ class LocalLocalPlanner:
             maneuvers += per_quantum
         predicted = RollingState(base.copy(), x, psi)
 
+        if any(piece.shape[1] == 3 for piece in segments):  # arcs (lobes): every row gets a curvature
+            segments = [plane_pieces(piece) for piece in segments]
         all_segments = np.concatenate(segments) if segments else np.empty((0, 2))
         _check_stop("before rolling")
         return self._roll(start, goal, tolerance, all_segments, predicted, maneuvers, steps)
@@ -268,8 +291,8 @@ class LocalLocalPlanner:
         if abs(dpsi) <= _EXACT_PSI:
             return [], info
         sign = 1.0 if dpsi > 0 else -1.0
-        theta = self._step2_orientation(base, psi, wanted_x, rho_max)
-        big = self._quad_loop(base, psi, theta, rho_max)
+        theta = self._step2_orientation(base, psi, wanted_x, rho_max, dpsi)
+        big = self._loop(base, psi, theta, rho_max)
         if self.mode == "paper":
             # One size for all: Δψ of one loop at most ε_ψ/2, then ⌊|Δψ_needed| / Δψ⌋ of them.
             limit = 0.5 * tolerance.psi
@@ -291,12 +314,15 @@ class LocalLocalPlanner:
         info.update(rho=rho_max, count=len(loops), dpsi_per_loop=big.dpsi)
         return loops, info
 
-    def _step2_orientation(self, base, psi, wanted_x, rho_max) -> float:
-        """θ that points the quadrilateral's translation along the translation still wanted
-        (its direction turns with θ), so that Step 2 helps Step 3."""
+    def _step2_orientation(self, base, psi, wanted_x, rho_max, dpsi) -> float:
+        """θ that points the net translation of Step 2's loops (as many as ``dpsi`` needs, run
+        backwards when it is negative) along the translation still wanted (its direction
+        turns with θ), so that Step 2 helps Step 3 instead of drifting away."""
         if float(np.linalg.norm(wanted_x)) == 0.0:
             return 0.0
-        v = self._quad_loop(base, psi, 0.0, rho_max).v
+        probe = self._loop(base, psi, 0.0, rho_max)
+        one = probe if dpsi > 0 else probe.inverse()
+        v = one.power(max(1, int(math.ceil(abs(dpsi) / probe.dpsi)))).xi_at(psi)[0]
         return math.atan2(wanted_x[1], wanted_x[0]) - math.atan2(v[1], v[0])
 
     # -- Step 3 ----------------------------------------------------------------------
@@ -311,7 +337,12 @@ class LocalLocalPlanner:
             rho = self._rho_for_covering(base, psi, 0.9 * tolerance.x, rho_max)
         else:
             rho = rho_max
-        basis_loops = [self._quantum(base, psi, self.orientation + theta, rho) for theta in (0.0, math.pi / 2)]
+        # The first quantum translates along what is wanted (its direction turns with θ), so that
+        # the lattice needs few of the second: fewer quanta, and a path that stays near the line.
+        first = self._quantum(base, psi, self.orientation, rho)
+        v = first.xi_at(psi)[0]
+        turn = math.atan2(wanted[1], wanted[0]) - math.atan2(v[1], v[0])
+        basis_loops = [self._quantum(base, psi, self.orientation + turn + theta, rho) for theta in (0.0, math.pi / 2)]
         basis = np.array([loop.xi_at(psi)[0] for loop in basis_loops])
         solution = closest_lattice_vector(basis, wanted)
         self._check_count(solution.count * per_quantum, "step 3")
@@ -321,17 +352,18 @@ class LocalLocalPlanner:
         info.update(rho=rho, lattice=solution.coefficients.tolist(), covering_radius=covering_radius(basis))
         residual = np.asarray(wanted) - solution.point
         if self.mode == "tuned" and float(np.linalg.norm(residual)) > error_goal:
-            loops.append(self._quantum_with_translation(base, psi, residual, basis_loops[0], rho_max, error_goal))
+            loops.append(self._quantum_with_translation(base, psi, residual, basis_loops[0], self.orientation + turn,
+                                                        rho_max, error_goal))
         info["count"] = len(loops) * per_quantum
         return loops, info, per_quantum
 
     def _quantum(self, base, psi, theta, rho) -> Loop:
         """A rotation-free loop of size ρ whose translation direction turns with θ."""
         if self.quanta == "commutator":
-            return commutator(self._quad_loop(base, psi, theta, rho),
-                              self._quad_loop(base, psi, theta + math.pi / 2, rho))
-        first = self._quad_loop(base, psi, theta, rho)
-        opposite = self._quad_loop(base, psi, theta + math.pi, rho)
+            return commutator(self._loop(base, psi, theta, rho),
+                              self._loop(base, psi, theta + math.pi / 2, rho))
+        first = self._loop(base, psi, theta, rho)
+        opposite = self._loop(base, psi, theta + math.pi, rho)
         # Shrink the loop with the larger Δψ until both are equal, so the pair does not
         # rotate (Δψ → 0 with ρ, so this is always possible).
         if first.dpsi > opposite.dpsi:
@@ -350,18 +382,19 @@ class LocalLocalPlanner:
         exponent = 3.0 if self.quanta == "pair" else 5.0
         return _solve_power_law(cover, radius, rho_max, rho_max, exponent, atol=0.05 * radius)
 
-    def _quantum_with_translation(self, base, psi, wanted, reference: Loop, rho_max, error_goal) -> Loop:
+    def _quantum_with_translation(self, base, psi, wanted, reference: Loop, theta_ref: float, rho_max,
+                                  error_goal) -> Loop:
         """Tuned mode: the quantum Q(θ, ρ) translating exactly ``wanted``, by a Broyden
         iteration on (θ, log ρ) from the model v ≈ A ρ^k e^{iθ} (k = 3 or 5) fitted to the
-        ``reference`` quantum Q(orientation, ρ_max)."""
+        ``reference`` quantum Q(theta_ref, ρ_max)."""
         k = 3.0 if self.quanta == "pair" else 5.0
         v_ref = complex(*reference.xi_at(psi)[0])
         target = complex(*wanted)
         if abs(target) > 0.95 * abs(v_ref):
             raise LocalPlanningFailed(f"step 3: translation {abs(target):.3g} m exceeds one quantum "
                                       f"({abs(v_ref):.3g} m at ρ = {rho_max:.3g} m)")
-        # The reference is Q(orientation, ρ_max): turn θ from there towards the target.
-        params = np.array([self.orientation + math.atan2(target.imag, target.real) - math.atan2(v_ref.imag, v_ref.real),
+        # The reference is Q(theta_ref, ρ_max): turn θ from there towards the target.
+        params = np.array([theta_ref + math.atan2(target.imag, target.real) - math.atan2(v_ref.imag, v_ref.real),
                            math.log(rho_max) + math.log(abs(target) / abs(v_ref)) / k])
         loop = self._quantum(base, psi, params[0], math.exp(params[1]))
         v = complex(*loop.xi_at(psi)[0])
@@ -383,14 +416,14 @@ class LocalLocalPlanner:
         raise LocalPlanningFailed(f"step 3: the last quantum did not converge (miss {abs(target - v):.3g} m)")
 
     # -- loops -----------------------------------------------------------------------------
-    def _quad_loop(self, base, psi, theta, rho) -> Loop:
+    def _loop(self, base, psi, theta, rho) -> Loop:
         _check_stop("between maneuvers")  # every loop of Steps 2 and 3 and every root-find trial is built here
         if not rho > 1e-9 * self.surface.size:  # a root find asked for a vanishing loop
             raise LocalPlanningFailed(f"a loop of size {rho:.3g} m is too small to build")
         try:
-            return Loop.from_quadrilateral(self.surface, geodesic_quadrilateral(self.surface, base, psi, theta, rho))
-        except QuadrilateralError as exc:
-            raise LocalPlanningFailed(f"quadrilateral at u = {np.round(base, 6).tolist()}: {exc}") from exc
+            return loop_family(self.loops).loop(self.surface, base, psi, theta, rho)
+        except LoopConstructionError as exc:
+            raise LocalPlanningFailed(f"{self.loops} loop at u = {np.round(base, 6).tolist()}: {exc}") from exc
 
     def _loop_with_dpsi(self, base, psi, theta, dpsi, known: Loop) -> tuple[float, Loop]:
         """The quadrilateral R(θ, ρ) with ``Δψ = dpsi`` (Δψ grows like ρ²) and its ρ, from a
@@ -399,7 +432,7 @@ class LocalLocalPlanner:
 
         def holonomy(rho):
             if rho not in cache:
-                cache[rho] = self._quad_loop(base, psi, theta, rho)
+                cache[rho] = self._loop(base, psi, theta, rho)
             return cache[rho].dpsi
         rho = _solve_power_law(holonomy, dpsi, self._rho_of(known), self._rho_of(known), 2.0, atol=_EXACT_PSI)
         return rho, cache[rho]

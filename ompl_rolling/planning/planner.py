@@ -9,6 +9,7 @@ It is an ``ob.Planner``: hand it to ``og.SimpleSetup.setPlanner`` or to
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import signal
 import threading
@@ -20,13 +21,20 @@ from typing import Callable
 import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
+from ompl import util as ou
+from threadpoolctl import threadpool_limits
 
 from ..errors import InvalidInputError
 from ..kinematics.pose import rotation_angle, state_to_pose
-from ..kinematics.rolling import RollingState
-from ..local.planner import LocalTolerance
+from ..kinematics.rolling import RolledPath, RollingState
+from ..local.planner import LocalPlan, LocalTolerance, plan_of_path
+from ..kinematics.plane_paths import corner_count, plane_pieces
+from ..optimize import ConnectionOptions, PlanShortener, ShortcutOptions, shortest_connection
+from ..trajectory import sample_spacing
+from .objective import cost_threshold as _cost_threshold
 from .result import RollingPlan, assemble_plan
-from .space import RollingSpace, wrap_angle
+from .route import plan_along_route, route_pieces
+from .space import RollingSpace, seed_ompl, wrap_angle
 from .steering import SteeringOptions, steer_along
 
 #: OMPL geometric planners this package can use for the holonomic path, by name. Not listed:
@@ -106,9 +114,20 @@ class RollingPlannerOptions:
         (the dense motion stays in ``planner.result``). For ``ompl.tools.Benchmark``, which
         checks every motion of a solution path with the holonomic validity checker and
         computes its clearance state by state: minutes on 10⁵ samples, and meaningless here.
-    progress : called with ``{"stage": "global", "replans": k}`` before each global planning
-        and ``{"stage": "steering", "gamma": j, "of": n, "local_plans": k, "rolled": m}``
-        after each accepted local plan (for progress bars).
+    direct : first look for a direct exact connection from the start to the goal
+        (:func:`~ompl_rolling.optimize.shortest_connection`, within ``connection.max_rolls``);
+        the global planner and the steering run only when none is found.
+    route : before steering along γ, roll along its plane route and turn the body where
+        there is room (:func:`~.route.plan_along_route`); steer when that fails.
+    connection : options of the direct search and of the turn along a route.
+    optimize : once an exact plan exists, shorten it while the work budget
+        (``shortcut.max_rolls``) and the time last, or until the problem definition's
+        :class:`~.objective.RolledLengthObjective` is satisfied (its cost threshold).
+    shortcut : options of the shortening (:class:`~ompl_rolling.optimize.ShortcutOptions`).
+    progress : called with ``{"stage": "direct"}``, ``{"stage": "global", "replans": k}`` before
+        each global planning, ``{"stage": "steering", "gamma": j, "of": n, "local_plans": k,
+        "rolled": m}`` after each accepted local plan and ``{"stage": "optimizing", "rolled": m}``
+        when the plan gets shorter (for progress bars).
     """
 
     global_planner: str = "RRTstar"
@@ -118,6 +137,11 @@ class RollingPlannerOptions:
     max_replans: int = 3
     progress: Callable[[dict], None] | None = field(default=None, compare=False)
     sparse_solution_path: bool = False
+    direct: bool = True
+    route: bool = True
+    connection: ConnectionOptions = ConnectionOptions(max_rolls=6000)
+    optimize: bool = True
+    shortcut: ShortcutOptions = ShortcutOptions()
 
 
 class PlanResultPlanner(ob.Planner):
@@ -170,13 +194,14 @@ class RollingPlanner(PlanResultPlanner):
         stops the planning the same way, reason "interrupted"; a second one aborts it with
         KeyboardInterrupt (see :class:`_Interrupts`).
         """
-        with _Interrupts() as interrupts:
+        # The result must not depend on how many threads BLAS uses (see pyproject.toml).
+        with _Interrupts() as interrupts, threadpool_limits(limits=1, user_api="blas"):
             return self._solve(ptc, interrupts)
 
     def _solve(self, ptc, interrupts: "_Interrupts"):
         started = time.perf_counter()
         problem, opts = self.problem, self.options
-        surface, world = problem.surface, problem.world
+        world = problem.world
         pdef = self.getProblemDefinition()
         # The start comes from the problem, not pdef.getStartState(): the bindings hand out
         # that state with ownership, and it is freed twice when its wrapper dies (a crash).
@@ -184,21 +209,81 @@ class RollingPlanner(PlanResultPlanner):
         tolerance = LocalTolerance(u=0.1 * problem.position_tolerance, x=0.5 * problem.position_tolerance,
                                    psi=0.5 * problem.orientation_tolerance)
         world.reset_counter()
+        report = opts.progress or (lambda _event: None)
+        satisfied = _cost_threshold(pdef)
 
         def should_stop() -> bool:
             return interrupts.poll() or ptc()
 
-        plans, replans, global_time, reasons = [], 0, 0.0, []
+        def elapsed() -> float:
+            return time.perf_counter() - started
+
+        plans, reasons, direct = [], [], None
+        stats = {"global_time": 0.0, "replans": 0, "rejected_local_plans": {"collision": 0, "bounds": 0, "numerical": 0},
+                 "holonomic_path_exact": True}
+        ompl_path = _OmplPath(self.si, self.rolling_space)  # built up as local plans are accepted
+        if opts.direct:
+            report({"stage": "direct"})
+            direct = self._direct_connection(tolerance, should_stop, stats)
+        if direct is not None:
+            plans = [direct]
+        else:
+            plans = self._steer(ptc, interrupts, tolerance, should_stop, report, stats, reasons,
+                                None if opts.sparse_solution_path else ompl_path)
+        history = []  # {"time": s, "rolled_length": m} of every exact plan, in order
+        if plans and problem.reached(plans[-1].final):
+            history.append({"time": elapsed(), "rolled_length": float(sum(p.path.s[-1] for p in plans))})
+            if opts.optimize and direct is None and satisfied(history[-1]["rolled_length"]):
+                stats["optimization"] = {"stopped_by": "cost threshold", "rolls": 0, "attempts": 0, "accepted": 0}
+            elif opts.optimize and direct is None:
+                report({"stage": "optimizing", "rolled": history[-1]["rolled_length"]})
+                shortened = self._shorten(plans, tolerance, should_stop, satisfied, report, stats, history, started)
+                if shortened is not plans:
+                    plans, ompl_path = shortened, None
+            elif direct is not None:
+                stats["optimization"] = {"stopped_by": "direct connection", "rolls": 0, "attempts": 0, "accepted": 0}
+        if interrupts.poll():  # what stopped the planning was the interrupt
+            reasons = ["interrupted" if r == "time limit" else r for r in reasons]
+        stats.update({"global_planner": opts.global_planner, "collision_checks": int(world.checks),
+                      "interrupted": interrupts.requested, "cost_history": history})
+        self.result = assemble_plan(problem, start, plans, stats, reason="; ".join(r for r in reasons if r),
+                                    planning_time=elapsed())
+        if not plans:
+            return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
+        self._add_ompl_path(pdef, ompl_path)
+        exact = self.result.status == "exact"
+        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION if exact else ob.PlannerStatus.APPROXIMATE_SOLUTION)
+
+    def _direct_connection(self, tolerance, should_stop, stats) -> LocalPlan | None:
+        """The shortest direct exact connection from the start to the goal, if one is found
+        within the direct search's work budget."""
+        problem, opts = self.problem, self.options
+        t0 = time.perf_counter()
+        options = dataclasses.replace(opts.connection, keep_clear=opts.steering.keep_clear,
+                                      max_step=self._max_step())
+        found, rolls = shortest_connection(problem.surface, problem.world, problem.start, problem.goal, options,
+                                           should_stop=should_stop)
+        stats["direct"] = {"found": found is not None, "rolls": rolls, "time": time.perf_counter() - t0}
+        if found is None or not problem.reached(found.path.final_state):
+            return None
+        return plan_of_path(problem.surface, problem.start, problem.goal, tolerance, found.segments, found.path,
+                            maneuvers=1, steps={"direct": stats["direct"]})
+
+    def _steer(self, ptc, interrupts, tolerance, should_stop, report, stats, reasons, ompl_path) -> list:
+        """Local-local plans along holonomic paths γ, replanned from where the steering got
+        stuck (the paper's method); their samples are added to ``ompl_path`` as they are
+        accepted (unless None), so that the conversion is done while planning, not after the
+        time limit."""
+        problem, opts = self.problem, self.options
+        plans, replans, global_time = [], 0, 0.0
         rejected = {"collision": 0, "bounds": 0, "numerical": 0}
-        current = start
+        current = problem.start
         gamma_exact = True
-        ompl_path = _OmplPath(self.si, self.rolling_space)
-        report = opts.progress or (lambda _event: None)
         rolled, accepted_plans = 0.0, 0
 
         def accepted(plan, j, n):
             nonlocal rolled, accepted_plans
-            if not opts.sparse_solution_path:
+            if ompl_path is not None:
                 ompl_path.add_plan(plan)
             rolled += float(plan.path.s[-1])
             accepted_plans += 1
@@ -213,8 +298,15 @@ class RollingPlanner(PlanResultPlanner):
             if gamma is None:
                 reasons.append("time limit" if should_stop() else "no holonomic path found")
                 break
-            outcome = steer_along(surface, world, gamma, current, problem.goal, tolerance, opts.steering,
-                                  should_stop=should_stop, goal_reached=problem.reached,
+            if opts.route and replans == 0:
+                routed = self._along_route(gamma, tolerance, should_stop, stats)
+                if routed is not None:
+                    plans.append(routed)
+                    if ompl_path is not None:
+                        ompl_path.add_plan(routed)
+                    break
+            outcome = steer_along(problem.surface, problem.world, gamma, current, problem.goal, tolerance,
+                                  opts.steering, should_stop=should_stop, goal_reached=problem.reached,
                                   on_accept=accepted)
             plans.extend(outcome.plans)
             for k, v in outcome.rejected.items():
@@ -229,25 +321,87 @@ class RollingPlanner(PlanResultPlanner):
             if replans >= opts.max_replans:
                 break
             replans += 1
-        if interrupts.poll():  # what stopped the planning was the interrupt
-            reasons = ["interrupted" if r == "time limit" else r for r in reasons]
+        stats.update({"global_time": global_time, "replans": replans, "rejected_local_plans": rejected,
+                      "holonomic_path_exact": bool(gamma_exact)})
+        return plans
 
-        stats = {"global_planner": opts.global_planner, "global_time": global_time,
-                 "replans": replans, "rejected_local_plans": rejected,
-                 "collision_checks": int(world.checks), "holonomic_path_exact": bool(gamma_exact),
-                 "interrupted": interrupts.requested}
-        self.result = assemble_plan(problem, start, plans, stats, reason="; ".join(r for r in reasons if r),
-                                    planning_time=time.perf_counter() - started)
-        if not plans:
-            return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
-        self._add_ompl_path(pdef, ompl_path)
-        exact = self.result.status == "exact"
-        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION if exact else ob.PlannerStatus.APPROXIMATE_SOLUTION)
+    def _along_route(self, gamma, tolerance, should_stop, stats) -> LocalPlan | None:
+        """A plan along γ's plane route that turns the body where there is room
+        (:func:`~.route.plan_along_route`), or None."""
+        problem, opts = self.problem, self.options
+        t0 = time.perf_counter()
+        route = route_pieces(np.array([p.x for p in gamma]))
+        found, rolls = plan_along_route(problem.surface, problem.world, route, problem.start, problem.goal,
+                                        problem.reached, opts.connection, keep_clear=opts.steering.keep_clear,
+                                        max_step=self._max_step(), should_stop=should_stop)
+        stats["route"] = {"found": found is not None, "rolls": rolls, "time": time.perf_counter() - t0}
+        if found is None:
+            return None
+        stats["route"].update(turns_at=list(found.turns_at))
+        return plan_of_path(problem.surface, problem.start, problem.goal, tolerance, found.segments, found.path,
+                            maneuvers=corner_count(found.segments) + 1, steps={"route": stats["route"]})
+
+    def _shorten(self, plans, tolerance, should_stop, satisfied, report, stats, history, started) -> list:
+        """Anytime shortening of an exact plan (:class:`~ompl_rolling.optimize.PlanShortener`)."""
+        problem, opts = self.problem, self.options
+        segments = np.concatenate([plane_pieces(p.segments) for p in plans])
+        path = assemble_plan(problem, problem.start, plans, {}, "", 0.0)
+        rolled = RolledPath(problem.surface, path.s, path.u, path.x, path.psi, path.segment_ends)
+        shortener = PlanShortener(problem.surface, problem.world, problem.start, problem.goal, problem.reached,
+                                  dataclasses.replace(opts.shortcut, keep_clear=opts.steering.keep_clear),
+                                  max_step=self._max_step())
+        offset = history[-1]["time"]
+
+        def improved(result):
+            seconds, length = result.history[-1]
+            history.append({"time": offset + seconds, "rolled_length": length})
+            report({"stage": "optimizing", "rolled": length})
+
+        result = shortener.shorten(segments, rolled, should_stop=should_stop, satisfied=satisfied,
+                                   on_improvement=improved, skip_whole=opts.direct)
+        stats["optimization"] = {"stopped_by": result.stopped_by, "rolls": result.rolls, "attempts": result.attempts,
+                                 "accepted": result.accepted, "length_before": history[0]["rolled_length"],
+                                 "time": time.perf_counter() - started - offset}
+        if not result.accepted:
+            return plans
+        return [plan_of_path(problem.surface, problem.start, problem.goal, tolerance, result.segments, result.path,
+                             maneuvers=corner_count(result.segments) + 1, steps={"optimized": stats["optimization"]})]
+
+    def _max_step(self) -> float:
+        return sample_spacing(self.problem.surface, self.options.steering.max_step)
 
     # -- the holonomic path γ ----------------------------------------------------------
     def _holonomic_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts"):
-        """γ from start to goal as a list of states (None if the global planner found nothing
-        or the time is up)."""
+        """γ from start to goal as a list of states, and whether it reaches the goal (None if
+        the global planner found nothing or the time is up).
+
+        γ keeps the validity checker's clearance margin from the obstacles, a free tube for
+        the steering's loops. When the global planner finds no exact path with it, the margin
+        is divided by 4, twice: a passage narrower than the tube can still be rolled along
+        (see :mod:`.route`). The first approximate path is returned if none is exact."""
+        checker = self.si.getStateValidityChecker()
+        margin = checker.clearance_margin
+        stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
+        found = (None, False)
+        seed = ou.RNG.getSeed()
+        try:
+            for k in range(3):
+                checker.clearance_margin = margin / 4 ** k
+                if k:  # a stream of its own: not one that depends on how far the timed-out try got
+                    seed_ompl(seed + k)
+                gamma, exact = self._global_path(start, goal, ptc, interrupts)
+                if exact:
+                    return gamma, exact
+                if found[0] is None:
+                    found = (gamma, exact)
+                if stop():
+                    break
+        finally:
+            checker.clearance_margin = margin
+        return found
+
+    def _global_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts"):
+        """One global planning of γ (see :meth:`_holonomic_path`)."""
         si = self.si
         inner = make_global_planner(self.options.global_planner, si)
         pdef = ob.ProblemDefinition(si)

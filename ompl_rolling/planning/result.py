@@ -9,6 +9,7 @@ import numpy as np
 from ..geometry.surface import Surface
 from ..kinematics.pose import state_to_pose
 from ..kinematics.rolling import RollingState
+from ..kinematics.plane_paths import corner_count, plane_pieces
 
 
 @dataclass(frozen=True)
@@ -19,10 +20,15 @@ class RollingPlan:
     ----------
     status : ``"exact"`` (final errors within the tolerance) or ``"approximate"``.
     final_error : ``{"position": m, "orientation": rad}`` of the final state to the goal.
-    segments : (n, 2) plane polyline (heading rad, length m) rolled from ``start``.
+    segments : (n, 3) plane pieces (heading rad, length m, curvature 1/m; 0 for straight
+        segments) rolled from ``start``.
     s, u, x, psi : dense samples (arc length; chart point; plane contact; ψ).
-    stats : planning time (s), rolled length (m), maneuvers, predicted maneuvers,
-        local plans, rejected local plans, replans, collision checks, ...
+    stats : planning time (s), rolled length (m), corners (where the plane contact stops and
+        leaves in a new direction), maneuvers, predicted maneuvers, local plans, rejected local
+        plans, replans, collision checks, the direct search and the optimization, and
+        ``cost_history``: ``{"time": s, "rolled_length": m}`` of every exact plan, in order.
+        Wall-clock fields (they alone differ between runs of the same seed): ``planning_time``,
+        ``global_time`` and every ``time``.
     reason : why planning stopped where it did (empty when exact).
     """
 
@@ -53,7 +59,8 @@ class RollingPlan:
         st = self.stats
         line = (f"{self.status}: position error {self.final_error['position']:.3g} m, orientation error "
                 f"{self.final_error['orientation']:.3g} rad; rolled {st.get('rolled_length', 0.0):.3f} m in "
-                f"{st.get('maneuvers', 0)} maneuvers; {st.get('planning_time', 0.0):.1f} s")
+                f"{st.get('maneuvers', 0)} maneuvers, {st.get('corners', 0)} corners; "
+                f"{st.get('planning_time', 0.0):.1f} s")
         return line + (f" ({self.reason})" if self.reason else "")
 
     def document(self) -> dict:
@@ -88,7 +95,7 @@ def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str,
     """Concatenate local plans into one :class:`RollingPlan` with its errors and counts."""
     surface = problem.surface
     if plans:
-        segments = np.concatenate([p.segments for p in plans])
+        segments = np.concatenate([plane_pieces(p.segments) for p in plans])
         offsets = np.concatenate([[0.0], np.cumsum([p.path.s[-1] for p in plans])[:-1]])
 
         def joined(values):
@@ -101,12 +108,12 @@ def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str,
         psi = joined([p.path.psi for p in plans])
         final = plans[-1].final
     else:
-        segments = np.empty((0, 2))
+        segments = np.empty((0, 3))
         s, u, x, psi = np.zeros(1), start.u[None, :], start.x[None, :], np.array([start.psi])
         final = start
     errors = problem.errors(final)
     exact = errors["position"] <= problem.position_tolerance and errors["orientation"] <= problem.orientation_tolerance
-    stats = {"planning_time": planning_time, "rolled_length": float(s[-1]),
+    stats = {"planning_time": planning_time, "rolled_length": float(s[-1]), "corners": corner_count(segments),
              "maneuvers": int(sum(p.maneuvers for p in plans)),
              "predicted_maneuvers": int(sum(p.predicted_maneuvers for p in plans)),
              "local_plans": len(plans), **stats}

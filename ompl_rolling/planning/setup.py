@@ -24,6 +24,7 @@ from ..kinematics.rolling import RollingState
 from ..local.planner import default_neighbourhood
 from ..task import DEFAULT_SEED, DEFAULT_TIME, MAX_SEED
 from .planner import RollingPlanner, RollingPlannerOptions, RollingProblem, default_global_time
+from .objective import RolledLengthObjective
 from .result import RollingPlan
 from .space import RollingSpace, RollingValidityChecker, quiet_ompl, seed_ompl
 from .steering import SteeringOptions
@@ -54,6 +55,10 @@ class RollingSetup:
         self._clearance = 0.25 * default_neighbourhood(surface) if clearance is None else float(clearance)
         self.validity = RollingValidityChecker(self.si, self.rolling_space, world, self._clearance)
         self.simple_setup.setStateValidityChecker(self.validity)
+        #: The problem's cost, rolled length (m); give it a threshold to stop optimizing there:
+        #: ``setup.objective.setCostThreshold(ob.Cost(2.0))``.
+        self.objective = RolledLengthObjective(self.si, self.rolling_space)
+        self.simple_setup.setOptimizationObjective(self.objective)
         self._compile_kernels()
         self.problem: RollingProblem | None = None
         self.options = RollingPlannerOptions(steering=SteeringOptions(neighbourhood=default_neighbourhood(surface)))
@@ -67,9 +72,11 @@ class RollingSetup:
         setup = cls(task.surface, task.world, log_level=log_level)
         setup.set_start_and_goal(task.start, task.goal, position_tolerance=task.tolerance.position,
                                  orientation_tolerance=task.tolerance.orientation)
-        local = task.planner.local
-        setup.set_planner(global_planner or task.planner.global_planner, neighbourhood=local.neighbourhood,
-                          mode=local.mode, quanta=local.quanta, max_step=task.planner.max_step)
+        local, planner = task.planner.local, task.planner
+        setup.set_planner(global_planner or planner.global_planner, neighbourhood=local.neighbourhood,
+                          mode=local.mode, quanta=local.quanta, max_step=planner.max_step, loops=local.loops,
+                          size_loops=local.size_loops, direct=planner.direct, route=planner.route,
+                          optimize=planner.optimize)
         return setup
 
     def resting(self, orientation, contact) -> RollingState:
@@ -104,14 +111,22 @@ class RollingSetup:
 
     def set_planner(self, global_planner: str = "RRTstar", *, global_time: float | None = None,
                     neighbourhood: float | None = None, mode: str = "tuned", quanta: str = "pair",
-                    max_step: float | None = None, max_replans: int = 3, local_method: str = "local-local") -> None:
+                    max_step: float | None = None, max_replans: int = 3, local_method: str = "local-local",
+                    loops: str = "lobe", size_loops: bool = True, direct: bool = True, route: bool = True,
+                    optimize: bool = True) -> None:
         """Choose the global planner by name and the local steering's parameters
-        (``local_method``: ``"local-local"`` or the ``"continuation"`` baseline)."""
+        (``local_method``: ``"local-local"`` or the ``"continuation"`` baseline; ``loops``:
+        ``"lobe"`` or ``"quadrilateral"``, sized by the free space unless ``size_loops`` is
+        False); ``direct``: look for a direct connection first; ``route``: roll along γ's
+        route and turn where there is room before steering; ``optimize``: shorten the first
+        exact plan (see :class:`~.planner.RollingPlannerOptions`)."""
         steering = SteeringOptions(neighbourhood=neighbourhood or default_neighbourhood(self.surface),
-                                   mode=mode, quanta=quanta, max_step=max_step, local_method=local_method)
+                                   mode=mode, quanta=quanta, max_step=max_step, local_method=local_method,
+                                   loops=loops, size_loops=size_loops)
         self.options = RollingPlannerOptions(global_planner=global_planner,
                                              global_time=self.options.global_time if global_time is None else global_time,
-                                             steering=steering, max_replans=max_replans)
+                                             steering=steering, max_replans=max_replans, direct=direct,
+                                             route=route, optimize=optimize)
         self.planner = None
 
     def make_planner(self) -> RollingPlanner:
@@ -172,8 +187,10 @@ class RollingSetup:
         for name, state in (("start", p.start), ("goal", p.goal)):
             R, _ = state_to_pose(self.surface, state.u, state.x, state.psi)
             pose[name] = (R, np.array(state.x, dtype=float))
-        planner = PlannerOptions(self.options.global_planner, *self._time_and_seed,
-                                 LocalOptions(steering.mode, steering.quanta, steering.neighbourhood), steering.max_step)
+        o = self.options
+        planner = PlannerOptions(o.global_planner, *self._time_and_seed,
+                                 LocalOptions(steering.mode, steering.quanta, steering.neighbourhood, steering.loops,
+                                              steering.size_loops), steering.max_step, o.direct, o.route, o.optimize)
         return Task(self.surface, self.world, p.start, p.goal, pose["start"], pose["goal"],
                     Tolerance(p.position_tolerance, p.orientation_tolerance), planner, "<RollingSetup>")
 

@@ -20,8 +20,9 @@ import numpy as np
 
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.surface import Surface
-from ..kinematics.rolling import RollingState, dense_sample_spacing
-from ..trajectory import MAX_CONTACT_STEP
+from ..kinematics.rolling import RollingState, roll_path
+from ..local.families import FAMILIES, loop_family
+from ..trajectory import sample_spacing
 from ..local.planner import LocalLocalPlanner, LocalPlan, LocalTolerance
 from ..local.planner import LocalPlanningAborted
 
@@ -39,9 +40,11 @@ class SteeringOptions:
     neighbourhood : radius (m) of the local planner's neighbourhood; loops have sides
         up to half of it.
     mode, quanta : the local planner's (see :class:`LocalLocalPlanner`).
-    reach_x : largest plane translation (m) asked of one local plan (default: the
-        neighbourhood).
-    reach_psi : largest change of ψ (rad) asked of one local plan.
+    reach_x : largest plane translation (m) asked of one local plan (default: eight
+        neighbourhoods with loops sized by the free space, else one; a plan that fails is
+        retried with the reach halved).
+    reach_psi : largest change of ψ (rad) asked of one local plan (default π with loops sized by
+        the free space, else 1).
     step_shrinks : how many times a failing step is halved before the loops are made smaller.
     loop_shrinks : how many times the loops are made smaller (by ``loop_shrink_factor``)
         before giving up on this γ. Smaller loops stay closer to the path but translate
@@ -54,25 +57,34 @@ class SteeringOptions:
         trajectory format's 1 mm.
     local_method : ``"local-local"`` (the paper's Steps 1–3) or ``"continuation"`` (the
         Newton baseline :class:`~ompl_rolling.baselines.continuation.ContinuationPlanner`).
+    loops : the local-local planner's loop family (``"lobe"`` or ``"quadrilateral"``).
+    size_loops : size the loops by the free space: before each local plan, the largest loop
+        size (from the family's largest down, by ``loop_shrink_factor``) whose loops in the
+        four directions, rolled at the sub-goal, are certified collision-free is used in
+        place of ``neighbourhood / 2`` (which remains the fallback when none fits there).
     """
 
     neighbourhood: float
     mode: str = "tuned"
     quanta: str = "pair"
     reach_x: float | None = None
-    reach_psi: float = 1.0
+    reach_psi: float | None = None
     step_shrinks: int = 6
     loop_shrinks: int = 5
     loop_shrink_factor: float = 0.7
     keep_clear: float = 0.0
     max_step: float | None = None
     local_method: str = "local-local"
+    loops: str = "lobe"
+    size_loops: bool = True
 
     def __post_init__(self):
         if not (math.isfinite(self.neighbourhood) and self.neighbourhood > 0):
             raise InvalidInputError("planner.local.neighbourhood", self.neighbourhood, "expected a positive length")
         if self.local_method not in LOCAL_METHODS:
             raise InvalidInputError("local_method", self.local_method, f"expected one of {LOCAL_METHODS}")
+        if self.loops not in FAMILIES:
+            raise InvalidInputError("planner.local.loops", self.loops, f"expected one of {tuple(FAMILIES)}")
 
 
 @dataclass
@@ -112,11 +124,15 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
     (it reached ``gamma[j]`` of ``n``).
     """
     outcome = SteeringOutcome(reached=start)
-    max_step = options.max_step or min(dense_sample_spacing(surface), MAX_CONTACT_STEP)
-    reach_x = options.neighbourhood if options.reach_x is None else options.reach_x
+    max_step = sample_spacing(surface, options.max_step)
+    reach_x = options.reach_x
+    if reach_x is None:  # loops sized by the free space carry a plan far; fixed ones a neighbourhood
+        reach_x = (8.0 if options.size_loops else 1.0) * options.neighbourhood
+    reach_psi = options.reach_psi if options.reach_psi is not None else (math.pi if options.size_loops else 1.0)
     scale = 1.0
     neighbourhood = options.neighbourhood
-    shrinks = loop_shrinks = turns = 0
+    fitted: dict = {}  # (γ index, turns) → the loop size that fits at that sub-goal (None: none)
+    shrinks = loop_shrinks = turns = trims = 0
     i = 0
     if goal_reached is None:
         def goal_reached(p):
@@ -129,16 +145,30 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
         if should_stop():
             outcome.reason = "time limit"
             return outcome
-        j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * options.reach_psi)
+        j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * reach_psi)
         target = goal if j == len(gamma) - 1 else gamma[j]
         if options.local_method == "continuation":  # the baseline of issue #5
             from ..baselines.continuation import ContinuationPlanner
             planner = ContinuationPlanner(surface, neighbourhood=neighbourhood, max_step=max_step,
                                           orientation=turns * math.pi / 2)
         else:
-            planner = LocalLocalPlanner(surface, neighbourhood=neighbourhood, mode=options.mode,
-                                        quanta=options.quanta, max_step=max_step,
-                                        orientation=turns * math.pi / 2)
+            size, sized = neighbourhood, False
+            if options.size_loops:
+                if (j, turns) not in fitted:
+                    fitted[(j, turns)] = fitting_loop_size(surface, world, target, options.loops, turns * math.pi / 2,
+                                                           options.keep_clear, max_step, options.loop_shrink_factor)
+                rho = fitted[(j, turns)]
+                if rho is not None:
+                    # Small loops translate little (∝ ρ³): a sub-goal far beyond them would take
+                    # thousands of loops; one nearer, where larger loops may fit, is asked first.
+                    far = float(np.linalg.norm(target.x - p.x))
+                    if far > _REACH_PER_LOOP_SIZE * rho and j > i + 1:
+                        scale = min(scale, _REACH_PER_LOOP_SIZE * rho / reach_x)
+                        continue
+                    sized = True
+                    size = 2.0 * rho * options.loop_shrink_factor ** loop_shrinks * _TRIM ** trims
+            planner = LocalLocalPlanner(surface, neighbourhood=size, mode=options.mode, quanta=options.quanta,
+                                        max_step=max_step, orientation=turns * math.pi / 2, loops=options.loops)
         failure = None
         try:
             plan = planner.plan(p, target, tolerance, should_stop=should_stop)
@@ -159,19 +189,24 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
             if on_accept is not None:
                 on_accept(plan, j, len(gamma))
             scale = min(1.0, 1.5 * scale)
-            shrinks = turns = 0
+            shrinks = turns = trims = 0
             continue
         outcome.rejected[kind] += 1
-        # The loops turned another way first (they may swing out away from the obstacle),
+        # Loops sized by the free space are trimmed first (the size that fits at the sub-goal
+        # is only an estimate for the whole plan, and the largest loops are the cheapest);
+        # then the loops are turned another way (they may swing out away from the obstacle),
         # then nearer sub-goals, then smaller loops.
-        if kind == "collision" and turns < 3:
+        if kind == "collision" and sized and trims < _TRIMS:
+            trims += 1
+        elif kind == "collision" and turns < 3:
             turns += 1
+            trims = 0
         elif shrinks < options.step_shrinks and j > i + 1:
-            turns = 0
+            turns = trims = 0
             scale *= 0.5
             shrinks += 1
         elif loop_shrinks < options.loop_shrinks:
-            turns = 0
+            turns = trims = 0
             neighbourhood *= options.loop_shrink_factor
             loop_shrinks += 1
             shrinks = 0
@@ -185,16 +220,71 @@ def _certify(world, plan: LocalPlan, keep_clear: float) -> tuple[str | None, str
     """(reason, kind) if the rolled plan leaves the bounds, may collide or comes closer than
     ``keep_clear`` to an obstacle, else (None, "")."""
     x = plan.path.x
-    lo = np.array([world.bounds.x[0], world.bounds.y[0]])
-    hi = np.array([world.bounds.x[1], world.bounds.y[1]])
-    outside = np.flatnonzero(np.any((x < lo) | (x > hi), axis=1))
-    if outside.size:
-        return f"the contact leaves the workspace bounds at {np.round(x[outside[0]], 4).tolist()}", "bounds"
+    outside = world.first_contact_outside(x)
+    if outside is not None:
+        return f"the contact leaves the workspace bounds at {np.round(x[outside], 4).tolist()}", "bounds"
     R, t = plan.path.poses()
     cert = world.certify(R, t, clearance=keep_clear)
     if not cert.ok:
         return f"the motion is not certified collision-free ({cert.reason})", "collision"
     return None, ""
+
+
+#: A local plan with loops sized by the free space reaches at most this many loop sizes away.
+_REACH_PER_LOOP_SIZE = 16.0
+
+#: How often, and by what factor, loops sized by the free space are trimmed when their plan
+#: is not certified, before anything else is tried.
+_TRIMS, _TRIM = 3, 0.92
+
+#: Clearance (× the object's size) the loops tried by :func:`fitting_loop_size` must keep.
+_SIZING_MARGIN = 0.02
+
+
+def fitting_loop_size(surface: Surface, world, state: RollingState, loops: str, orientation: float,
+                      keep_clear: float, max_step: float, shrink: float, tries: int = 12) -> float | None:
+    """The largest loop size ρ (m) of the family ``loops``, from its largest at ``state.u``
+    down by the factor ``shrink``, whose loops based at ``state.u`` with first headings
+    ``orientation + k π/2`` (k = 0..3), each rolled from ``state``, are all certified
+    collision-free with ``keep_clear`` plus a margin, and inside the bounds; None if none of
+    ``tries`` sizes fits. (Those are the headings of the translation quanta and their
+    opposites.) Between the first size that fits and the last that did not, four
+    bisections."""
+    family = loop_family(loops)
+    # A margin: the plan's loops are these turned, resized for the last maneuvers and rolled
+    # from other plane points, so the size found must not be the very edge of the free space.
+    margin = keep_clear + _SIZING_MARGIN * surface.size
+
+    def fits(rho):
+        return all(_loop_fits(surface, world, state, family, orientation + k * 0.5 * math.pi, rho, margin,
+                              max_step) for k in range(4))
+    try:
+        too_large = rho = 0.95 * family.largest(surface, state.u)
+    except NumericalFailure:
+        return None
+    for k in range(tries):
+        if fits(rho):
+            if k == 0:
+                return rho
+            for _ in range(4):  # between the first size that fits and the last that did not
+                middle = math.sqrt(rho * too_large)
+                if fits(middle):
+                    rho = middle
+                else:
+                    too_large = middle
+            return rho
+        too_large, rho = rho, rho * shrink
+    return None
+
+
+def _loop_fits(surface, world, state, family, theta, rho, keep_clear, max_step) -> bool:
+    try:
+        loop = family.loop(surface, state.u, state.psi, theta, rho)
+        path = roll_path(surface, state, loop.segments, max_step=max_step)
+    except NumericalFailure:
+        return False
+    R, t = path.poses()
+    return world.certify_motion(path.x, R, t, clearance=keep_clear).ok
 
 
 def _within(surface: Surface, p: RollingState, q: RollingState, tolerance: LocalTolerance) -> bool:

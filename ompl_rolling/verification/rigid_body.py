@@ -128,7 +128,8 @@ def roll_rigid_body(
     atol: float = 1e-14,
     samples_per_metre: float | None = None,
 ) -> RigidRollResult:
-    """Roll a resting body so that its contact follows a polyline at unit speed.
+    """Roll a resting body so that its contact follows a plane path (straight pieces and
+    circular arcs) at unit speed.
 
     Parameters
     ----------
@@ -141,9 +142,10 @@ def roll_rigid_body(
     t0 : array_like, shape (3,)
         Initial position (m). The lowest body point must be on z = 0 within
         ``1e-9 * body.size``.
-    segments : sequence of (heading, length)
-        Straight pieces of the contact path on the plane, concatenated:
-        heading in radians from world x towards y, length in metres (≥ 0).
+    segments : sequence of (heading, length) or (heading, length, curvature)
+        Pieces of the contact path on the plane, concatenated: initial heading in
+        radians from world x towards y, length in metres (≥ 0), plane curvature in 1/m
+        (default 0: straight; the heading turns by curvature × arc length).
     rtol, atol : float
         Tolerances for ``solve_ivp`` (DOP853) on the 12 components of
         ``(R, t)``.
@@ -184,23 +186,26 @@ def roll_rigid_body(
     segs = []
     for k, seg in enumerate(segments):
         try:
-            heading, length = (float(x) for x in seg)
+            values = [float(x) for x in seg]
+            if len(values) not in (2, 3):
+                raise ValueError
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"segments[{k}]: expected (heading, length), got {seg!r}") from exc
-        if not (np.isfinite(heading) and np.isfinite(length) and length >= 0.0):
-            raise ValueError(f"segments[{k}]: need finite heading and length ≥ 0, got {seg!r}")
-        segs.append((heading, length))
+            raise ValueError(f"segments[{k}]: expected (heading, length[, curvature]), got {seg!r}") from exc
+        heading, length, curvature = (values + [0.0])[:3]
+        if not (np.isfinite(heading) and np.isfinite(length) and np.isfinite(curvature) and length >= 0.0):
+            raise ValueError(f"segments[{k}]: need finite heading, length ≥ 0 and curvature, got {seg!r}")
+        segs.append((heading, length, curvature))
 
     Rs, ts, ss, seg_idx = [R0], [t0], [0.0], [0]
     R, t, s0 = R0, t0, 0.0
-    for k, (heading, length) in enumerate(segs):
+    for k, (heading, length, curvature) in enumerate(segs):
         if length == 0.0:
             continue
-        w = np.array([np.cos(heading), np.sin(heading)])
 
-        def rhs(_s: float, y: np.ndarray, w: np.ndarray = w) -> np.ndarray:
+        def rhs(s: float, y: np.ndarray, heading: float = heading, curvature: float = curvature) -> np.ndarray:
             Ry = y[:9].reshape(3, 3)
             q, _ = body.support(-Ry[2])
+            w = np.array([np.cos(heading + curvature * s), np.sin(heading + curvature * s)])
             om = rolling_angular_velocity(body, Ry, w)
             return np.concatenate([(_skew(om) @ Ry).ravel(), -np.cross(om, Ry @ q)])
 

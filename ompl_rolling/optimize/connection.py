@@ -1,0 +1,430 @@
+"""The shortest exact connection between two rolling states, by direct optimization.
+
+The motion is a plane path of ``arcs`` circular arcs of equal length joined without
+corners (a G¹ arc spline: the heading is continuous, so a robot never has to stop).
+Its parameters are ``z = (α₀, L / size, κ₁·size, …, κ_n·size)``: the initial heading, the
+total length and the arcs' curvatures, scaled to be of order one. Rolling the path from
+the start gives the *endpoint map* ``F(z)`` (the final contact state); the connection
+solves
+
+    minimize  L  (+ a tiny bending term ``μ Σ (κ size)²``, so that arcs do not kink)
+    subject to  F(z) = goal                                   (5 equations)
+                clearance of the body ≥ margin,  plane contact inside the bounds,
+                contact inside the chart's domain              (at sample points)
+
+with scipy's SLSQP, from a few deterministic initial paths (turning left, right, and
+S-shaped), then polishes the equations with Gauss–Newton to ``1e-9 × size`` and rolls
+the winner densely: it is returned only if the dense motion is certified collision-free
+(:meth:`~ompl_rolling.world.World.certify`, with the clearance asked for), stays inside
+the bounds and ends on the goal. The constraints are sampled at ``samples_per_arc`` points
+per arc; when the dense certification finds a collision between them, the samples are
+doubled and the optimization resumes from where it was.
+
+The work is counted in *rolls* (integrations of the path): every evaluation of ``F`` and
+each column of a finite-difference Jacobian is one. A connection stops at ``max_rolls``
+(or when ``should_stop`` says so) with the best certified path found, if any: the same
+inputs always give the same path, whatever the machine's speed.
+
+Equations are written in metres: the chart difference at the goal times the chart's
+metric (a body distance to first order), the plane difference, and ψ times the size.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..errors import InvalidInputError, NumericalFailure
+from ..geometry.development import develop
+from ..geometry.surface import Surface
+from ..kinematics.pose import rotation_angle, state_to_pose
+from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_path
+from ..kinematics.plane_paths import subdivide
+
+#: Integration accuracy while optimizing (the final path is rolled at the default 1e-12).
+_SEARCH_TOLERANCE = 1e-10
+#: Finite-difference step of the scaled parameters while optimizing, and when polishing.
+_SEARCH_STEP = 1e-6
+_POLISH_STEP = 1e-7
+#: A connection is exact when its equations hold to this (times the size, in metres).
+_EXACT = 1e-9
+#: Weight of the bending term, relative to the length.
+_BENDING = 1e-3
+#: How far (rad) the contact keeps from the edge of a chart's non-periodic coordinate.
+_CHART_MARGIN = 0.05
+
+
+class _Stop(Exception):
+    """The work budget is used up, or should_stop said so."""
+
+
+@dataclass(frozen=True)
+class ConnectionOptions:
+    """How a connection is searched for.
+
+    Attributes
+    ----------
+    arcs : number of arcs of the path.
+    samples_per_arc : constraint samples per arc at the start (doubled, at most twice, when
+        the dense certification fails between them).
+    max_curvature : largest plane curvature of an arc, times the object's size.
+    max_length_factor : by default the path is at most this many times ``max(distance, size)``
+        long.
+    candidates : initial paths tried (four fixed shapes, then random ones drawn with ``seed``).
+    starts : how many initial paths that reach the equations are shortened by SLSQP.
+    iterations : SLSQP iterations per start.
+    initial_length : length (m) of the initial paths; default ``distance + size × rotation``.
+    max_length : longest path allowed (m); default ``max_length_factor × max(distance, size)``.
+    max_rolls : work budget of one connection, in rolls of the path.
+    seed : seed of the random initial shapes.
+    keep_clear : clearance (m) the motion must keep from every obstacle.
+    max_step : sample spacing (m) of the returned motion; default dense.
+    """
+
+    arcs: int = 8
+    samples_per_arc: int = 4
+    max_curvature: float = 10.0
+    max_length_factor: float = 40.0
+    candidates: int = 16
+    starts: int = 3
+    iterations: int = 120
+    initial_length: float | None = None
+    max_length: float | None = None
+    max_rolls: int = 8000
+    seed: int = 0
+    keep_clear: float = 0.0
+    max_step: float | None = None
+
+    def __post_init__(self):
+        for name in ("arcs", "samples_per_arc", "candidates", "starts", "iterations", "max_rolls"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise InvalidInputError(name, value, "expected a positive integer")
+        if self.arcs < 3:
+            raise InvalidInputError("arcs", self.arcs, "expected at least 3 arcs (5 equations to meet)")
+        for name in ("max_curvature", "max_length_factor"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise InvalidInputError(name, value, "expected a positive number")
+        if not (math.isfinite(self.keep_clear) and self.keep_clear >= 0):
+            raise InvalidInputError("keep_clear", self.keep_clear, "expected a non-negative length")
+
+
+@dataclass(frozen=True)
+class Connection:
+    """A certified exact connection.
+
+    Attributes
+    ----------
+    segments : (n, 3) plane pieces (heading rad, length m, curvature 1/m) from the start.
+    path : the motion rolled densely (samples at most ``max_step`` apart).
+    length : rolled length (m).
+    """
+
+    segments: np.ndarray
+    path: RolledPath = field(repr=False)
+    length: float
+
+
+@dataclass
+class _Budget:
+    max_rolls: int
+    should_stop: Callable[[], bool] | None
+    rolls: int = 0
+
+    def spend(self, n: int = 1) -> None:
+        if self.rolls + n > self.max_rolls or (self.should_stop is not None and self.should_stop()):
+            raise _Stop
+        self.rolls += n
+
+
+class ArcSpline:
+    """``arcs`` arcs of equal length joined without corners; parameters z (see the module)."""
+
+    def __init__(self, arcs: int, size: float, max_curvature: float, max_length: float):
+        self.arcs = arcs
+        self.size = size
+        self.bounds = [(None, None), (0.0, max_length / size)] + [(-max_curvature, max_curvature)] * arcs
+
+    def pieces(self, z) -> np.ndarray:
+        length = max(float(z[1]), 0.0) * self.size
+        curvature = np.asarray(z[2:], dtype=float) / self.size
+        each = length / self.arcs
+        headings = z[0] + np.concatenate([[0.0], np.cumsum(curvature * each)[:-1]])
+        return np.column_stack([headings, np.full(self.arcs, each), curvature])
+
+    def objective(self, z) -> float:
+        return float(z[1]) * (1.0 + _BENDING * float(np.mean(np.square(z[2:]))))
+
+    def objective_gradient(self, z) -> np.ndarray:
+        g = np.zeros(len(z))
+        g[1] = 1.0 + _BENDING * float(np.mean(np.square(z[2:])))
+        g[2:] = float(z[1]) * _BENDING * 2.0 * np.asarray(z[2:]) / self.arcs
+        return g
+
+    def initial(self, heading: float, length: float, shape: np.ndarray) -> np.ndarray:
+        return np.concatenate([[heading, length / self.size], shape])
+
+    def shapes(self, count: int, rng: np.random.Generator) -> list[np.ndarray]:
+        """``count`` initial curvature profiles: turning left, right, S-shaped both ways, then
+        random ones (normal, standard deviation 3, from ``rng``)."""
+        t = (np.arange(self.arcs) + 0.5) / self.arcs
+        s = 3.0 * np.sin(2 * math.pi * t)
+        fixed = [np.full(self.arcs, 2.0), np.full(self.arcs, -2.0), s, -s]
+        return (fixed + [rng.normal(0.0, 3.0, self.arcs) for _ in range(max(0, count - len(fixed)))])[:count]
+
+
+class _Evaluator:
+    """The endpoint equations and the constraints at z, from one cached roll per z, with their
+    finite-difference Jacobians. Tracks the best point seen that meets both."""
+
+    def __init__(self, surface: Surface, world, start: RollingState, goal: RollingState, spline: ArcSpline,
+                 samples_per_arc: int, keep_clear: float, budget: _Budget):
+        self.surface, self.world, self.start, self.goal = surface, world, start, goal
+        self.spline, self.parts, self.keep_clear, self.budget = spline, samples_per_arc, keep_clear, budget
+        D = surface.derivatives(np.asarray(goal.u, dtype=float))
+        self._metric = np.linalg.cholesky(D[1:3] @ D[1:3].T).T  # |M du| = body distance to first order
+        self._has_obstacles = bool(world.obstacles)
+        self._bounds = None
+        if world.bounds is not None:
+            self._bounds = (np.array([world.bounds.x[0], world.bounds.y[0]]),
+                            np.array([world.bounds.x[1], world.bounds.y[1]]))
+        self._chart_coords = [c for c in range(2) if not surface.domain.periodic[c]]
+        # A body point moves at most (1 + κ_max R) per metre rolled (translation and rotation).
+        self._motion_rate = 1.0 + surface.max_curvature * world.bounding_radius
+        self._rolls: dict = {}
+        self._values: dict = {}
+        self.best: tuple[float, np.ndarray] | None = None  # (objective, z) of the best feasible point seen
+
+    @property
+    def constraint_count(self) -> int:
+        per_sample = int(self._has_obstacles) + int(self._bounds is not None) + len(self._chart_coords)
+        return per_sample * self.spline.arcs * self.parts
+
+    # -- values ------------------------------------------------------------------------
+    def _roll(self, z: np.ndarray, tolerance: float = _SEARCH_TOLERANCE):
+        """The development of z's path at the constraint samples (None if it left the chart)."""
+        key = z.tobytes()
+        if key not in self._rolls:
+            if len(self._rolls) > 64:
+                self._rolls.clear()
+                self._values.clear()
+            pieces = subdivide(self.spline.pieces(z), self.parts)
+            self.budget.spend()
+            try:
+                self._rolls[key] = develop(self.surface, self.start.u, self.start.psi, self.start.x, pieces[:, 0],
+                                           pieces[:, 1], pieces[:, 2], tolerance=tolerance)
+            except NumericalFailure:
+                self._rolls[key] = None
+        return self._rolls[key]
+
+    def residual_of(self, dev) -> np.ndarray:
+        """F(z) − goal in units of the size: body (metric), plane, ψ × size."""
+        du = self.surface.domain.difference(dev.final_u, self.goal.u)
+        dpsi = math.remainder(dev.final_psi - self.goal.psi, 2 * math.pi)
+        return np.concatenate([self._metric @ du, dev.final_x - self.goal.x, [self.surface.size * dpsi]]) / self.surface.size
+
+    def residual(self, z) -> np.ndarray:
+        z = np.asarray(z, dtype=float)
+        key = ("r", z.tobytes())
+        if key not in self._values:
+            dev = self._roll(z)
+            self._values[key] = np.ones(5) if dev is None else self.residual_of(dev)
+        return self._values[key]
+
+    def constraints(self, z) -> np.ndarray:
+        """Constraint values (≥ 0 where met), per sample: clearance, plane bounds, chart edges."""
+        z = np.asarray(z, dtype=float)
+        key = ("c", z.tobytes())
+        if key not in self._values:
+            self._values[key] = self._constraints(z)
+            r = self.residual(z)
+            c = self._values[key]
+            if np.max(np.abs(r)) <= 1e-7 and (c.size == 0 or c.min() >= 0.0):
+                value = self.spline.objective(z)
+                if self.best is None or value < self.best[0]:
+                    self.best = (value, z.copy())
+        return self._values[key]
+
+    def _constraints(self, z: np.ndarray) -> np.ndarray:
+        dev = self._roll(z)
+        if dev is None:
+            return -np.ones(self.constraint_count)
+        ends = dev.segment_ends  # one row per piece, also for pieces of zero length
+        u, x, psi = dev.u[ends], dev.x[ends], dev.psi[ends]
+        size = self.surface.size
+        values = []
+        if self._has_obstacles:
+            R, t = state_to_pose(self.surface, u, x, psi)
+            step = float(z[1]) * size / len(ends)
+            margin = self.keep_clear + 0.1 * step * self._motion_rate
+            values.append((self.world.distances(R, t) - margin) / size)
+        if self._bounds is not None:
+            lo, hi = self._bounds
+            values.append(np.minimum(np.min(x - lo, axis=1), np.min(hi - x, axis=1)) / size)
+        dom = self.surface.domain
+        for c in self._chart_coords:
+            values.append(np.minimum(u[:, c] - dom.lower[c], dom.upper[c] - u[:, c]) - _CHART_MARGIN)
+        return np.concatenate(values) if values else np.zeros(0)
+
+    # -- Jacobians -----------------------------------------------------------------------
+    def _jacobian(self, fun, z, step: float = _SEARCH_STEP) -> np.ndarray:
+        z = np.asarray(z, dtype=float)
+        f0 = fun(z)
+        J = np.empty((f0.size, len(z)))
+        for i in range(len(z)):
+            e = z.copy()
+            e[i] += step
+            J[:, i] = (fun(e) - f0) / step
+        return J
+
+    def residual_jacobian(self, z) -> np.ndarray:
+        return self._jacobian(self.residual, z)
+
+    def constraint_jacobian(self, z) -> np.ndarray:
+        return self._jacobian(self.constraints, z)
+
+    # -- reaching the equations ----------------------------------------------------------
+    def levenberg_marquardt(self, z, iterations: int = 30) -> np.ndarray:
+        """A point near z on F(z) = goal, by Levenberg–Marquardt with minimum-norm steps
+        (the constraints ignored); z itself, or where it stalled, otherwise."""
+        lo = np.array([-np.inf if b[0] is None else b[0] for b in self.spline.bounds])
+        hi = np.array([np.inf if b[1] is None else b[1] for b in self.spline.bounds])
+        z = np.array(z, dtype=float)
+        r = self.residual(z)
+        damping = 1e-3
+        for _ in range(iterations):
+            norm = float(np.linalg.norm(r))
+            if norm <= 1e-9:
+                break
+            J = self.residual_jacobian(z)
+            for _attempt in range(8):
+                A = J @ J.T
+                A[np.diag_indices(5)] += damping * float(np.trace(A)) / 5
+                try:
+                    trial = np.clip(z - J.T @ np.linalg.solve(A, r), lo, hi)
+                except np.linalg.LinAlgError:
+                    return z
+                r_trial = self.residual(trial)
+                if float(np.linalg.norm(r_trial)) < norm:
+                    z, r = trial, r_trial
+                    damping = max(damping / 3, 1e-9)
+                    break
+                damping *= 4
+            else:
+                break
+        return z
+
+    def polish(self, z, iterations: int = 8) -> np.ndarray | None:
+        """Gauss–Newton (minimum-norm) on F(z) = goal at full accuracy; None if it does not
+        reach ``_EXACT``."""
+        def exact_residual(z):
+            p = self.spline.pieces(z)
+            self.budget.spend()
+            return self.residual_of(develop(self.surface, self.start.u, self.start.psi, self.start.x, p[:, 0],
+                                            p[:, 1], p[:, 2]))
+        z = np.array(z, dtype=float)
+        try:
+            for _ in range(iterations + 1):
+                r = exact_residual(z)
+                if np.max(np.abs(r)) <= _EXACT:
+                    return z
+                J = self._jacobian(exact_residual, z, _POLISH_STEP)
+                z = z - J.T @ np.linalg.solve(J @ J.T, r)
+        except (NumericalFailure, np.linalg.LinAlgError):
+            return None
+        return None
+
+
+def rotation_between(surface: Surface, a: RollingState, b: RollingState) -> float:
+    """Angle (rad) of the rotation between the orientations of states a and b."""
+    Ra = state_to_pose(surface, a.u, a.x, a.psi)[0]
+    Rb = state_to_pose(surface, b.u, b.x, b.psi)[0]
+    return float(rotation_angle(Ra, Rb))
+
+
+def shortest_connection(surface: Surface, world, start: RollingState, goal: RollingState,
+                        options: ConnectionOptions = ConnectionOptions(), *,
+                        should_stop: Callable[[], bool] | None = None) -> tuple[Connection | None, int]:
+    """The shortest certified exact connection found from ``start`` to ``goal``, and the
+    rolls it took: ``(Connection or None, rolls)``.
+
+    ``world`` is a :class:`~ompl_rolling.world.World`. The search: ``candidates`` initial paths (their length
+    ``distance + size × rotation angle``, or ``options.initial_length``) are each taken onto
+    the equations by Levenberg–Marquardt, until ``starts`` of them are there; SLSQP then
+    shortens each of those under the constraints, shortest first. Returns None when no
+    certified exact connection was found within the budget.
+    """
+    size = surface.size
+    distance = float(np.linalg.norm(np.asarray(goal.x, float) - np.asarray(start.x, float)))
+    length = options.initial_length
+    if length is None:
+        length = distance + size * max(0.5, rotation_between(surface, start, goal))
+    max_length = options.max_length or options.max_length_factor * max(distance, size)
+    spline = ArcSpline(options.arcs, size, options.max_curvature, max_length)
+    budget = _Budget(options.max_rolls, should_stop)
+    heading = math.atan2(goal.x[1] - start.x[1], goal.x[0] - start.x[0]) if distance > 0 else 0.0
+    max_step = options.max_step or dense_sample_spacing(surface)
+    rng = np.random.default_rng(options.seed)
+    best: Connection | None = None
+    try:
+        ev = _Evaluator(surface, world, start, goal, spline, options.samples_per_arc, options.keep_clear, budget)
+        on_goal = []
+        for shape in spline.shapes(options.candidates, rng):
+            z = ev.levenberg_marquardt(spline.initial(heading, min(length, 0.9 * max_length), shape))
+            if float(np.linalg.norm(ev.residual(z))) <= 1e-8:
+                on_goal.append(z)
+                if len(on_goal) == 2 * options.starts:
+                    break
+        # The most nearly feasible first (SLSQP seldom recovers from deep violations), then the shortest.
+        ranked = sorted(on_goal, key=lambda z: (-min(0.0, float(np.min(ev.constraints(z), initial=0.0))),
+                                                spline.objective(z)))
+        for z in ranked[:options.starts]:
+            found = _shorten(surface, world, start, goal, spline, options, budget, z, max_step)
+            if found is not None and (best is None or found.length < best.length):
+                best = found
+    except _Stop:
+        pass
+    return best, budget.rolls
+
+
+def _shorten(surface, world, start, goal, spline: ArcSpline, options: ConnectionOptions, budget: _Budget,
+             z, max_step) -> Connection | None:
+    """SLSQP from z (on the equations), then polish and certify; the constraint samples are
+    doubled (twice at most) when the dense certification fails between them. Raises _Stop
+    when the budget runs out before a certified connection is in hand."""
+    parts = options.samples_per_arc
+    for _refinement in range(3):
+        ev = _Evaluator(surface, world, start, goal, spline, parts, options.keep_clear, budget)
+        constraints = [{"type": "eq", "fun": ev.residual, "jac": ev.residual_jacobian}]
+        if ev.constraint_count:
+            constraints.append({"type": "ineq", "fun": ev.constraints, "jac": ev.constraint_jacobian})
+        try:
+            minimize(spline.objective, z, jac=spline.objective_gradient, method="SLSQP", bounds=spline.bounds,
+                     constraints=constraints, options={"maxiter": options.iterations, "ftol": 1e-10})
+        except _Stop:
+            if ev.best is None:
+                raise
+        except (ValueError, np.linalg.LinAlgError, ArithmeticError):
+            pass
+        if ev.best is None:
+            return None
+        polished = ev.polish(ev.best[1])
+        if polished is None:
+            return None
+        z = polished
+        pieces = spline.pieces(z)
+        try:
+            path = roll_path(surface, start, pieces, max_step=max_step)
+        except NumericalFailure:
+            return None
+        if world.first_contact_outside(path.x) is not None:
+            return None
+        if world.certify(*path.poses(), clearance=options.keep_clear).ok:
+            return Connection(pieces, path, float(path.s[-1]))
+        parts *= 2  # met at the samples, not in between: sample more densely
+    return None
