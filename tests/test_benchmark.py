@@ -73,9 +73,9 @@ def test_bench_writes_the_database_the_runs_and_the_report(suite, tmp_path, caps
 
     report = (out / "report.md").read_text()
     assert "| free_ball | LocalLocal-pair | 2/2 |" in report and "| single_ball | LocalLocal-pair | 2/2 |" in report
-    assert "| efficiency |" in report
-    for r in ours:  # a ball rolls at least max(d, r θ); d + r θ is the reference (see reference_length)
-        assert r["lower_bound"] > 0.25 and r["rolled_length"] >= 0.5 * r["lower_bound"]
+    assert "| lower bound (m) | efficiency |" in report
+    for r in ours:  # a ball rolls at least max(d, r θ); d + r θ is the efficiency's scale
+        assert r["reference_length"] > r["lower_bound"] >= 0.22 and r["rolled_length"] >= r["lower_bound"]
         assert r["cost_history"] and r["cost_history"][-1][1] == pytest.approx(r["rolled_length"])
     for name in ("success_vs_time.png", "errors.png", "rolled_length.png", "rolled_length_vs_time.png"):
         png = (out / name).read_bytes()

@@ -1,4 +1,4 @@
-"""Loops as group elements (paper §3, ROLLING_MATH §4): every predicted action is checked
+"""Loops as group elements (paper §3, docs/method.md §2–§3): every predicted action is checked
 by rolling the composite's concrete segments with the contact equations."""
 
 import math

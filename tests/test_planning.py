@@ -45,7 +45,7 @@ def test_the_papers_corridor(corridor):
     setup.set_planner("RRTstar", neighbourhood=0.16, global_time=2.0)
     plan = setup.solve(time=120.0, seed=1)
     check(plan, world)
-    # Under the ceiling the contact normal stays within ~42° of the short axis (ROLLING_MATH §6).
+    # Under the ceiling the contact normal stays within ~42° of the short axis (docs/method.md).
     normals = spheroid.forms(plan.u).frame[..., 2]
     assert np.min(np.abs(normals[:, 2])) > 0.742
     assert plan.stats["rolled_length"] > 5.0  # the object can only advance by loops

@@ -1,4 +1,4 @@
-"""State ↔ pose conversions (ROLLING_MATH.md §3)."""
+"""State ↔ pose conversions (docs/method.md §1)."""
 
 import math
 

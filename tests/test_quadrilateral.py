@@ -84,7 +84,7 @@ def test_segments_follow_eq_11_and_roll_as_predicted(surface):
         assert_rolls_as_predicted(surface, q)
 
 
-# The paper's spheroid on its short-axis pole (ROLLING_MATH §4, measured with an independent
+# The paper's spheroid on its short-axis pole (docs/method.md §2–§3, measured with an independent
 # rigid-body simulation): ρ, φ − π/2, |v|, translation per metre rolled by the best pair 2|v|,
 # each to the digits quoted there.
 SPHEROID_TABLE = [

@@ -15,7 +15,7 @@ from conftest import bottom_of, gauss_image_solid_angle
 
 
 def lambert_quadrilateral(r, rho, theta):
-    """Plane trace of the sphere's geodesic quadrilateral R(θ, ρ), closed form (ROLLING_MATH §4)."""
+    """Plane trace of the sphere's geodesic quadrilateral R(θ, ρ), closed form (docs/method.md §2–§3)."""
     phi = math.pi / 2 + math.asin(math.sin(rho / r) ** 2)
     rho1 = r * math.atan(math.sin(rho / r))
     segments = [[theta, rho], [theta + math.pi / 2, rho1], [theta + 1.5 * math.pi - phi, rho1], [theta - phi, rho]]

@@ -152,7 +152,7 @@ def test_sphere_straight_roll_closed_form(heading):
 
 
 def test_sphere_lambert_quadrilateral_closes_with_known_yaw():
-    """ROLLING_MATH §4: r = 0.1, ρ = 0.04 gives φ − π/2 = 0.1522340, ρ1 = 0.0371351."""
+    """docs/method.md §2–§3: r = 0.1, ρ = 0.04 gives φ − π/2 = 0.1522340, ρ1 = 0.0371351."""
     r, rho = 0.1, 0.04
     phi = np.pi / 2 + np.arcsin(np.sin(rho / r) ** 2)
     rho1 = r * np.arctan(np.sin(rho / r))

@@ -1,7 +1,7 @@
 """OMPL control planners on the exact rolling kinematics: a baseline for the local-local
 planner (issue #5).
 
-The control is the plane velocity ``w = (vx, vy)`` of the contact point (ROLLING_MATH §2:
+The control is the plane velocity ``w = (vx, vy)`` of the contact point (docs/method.md §2:
 any plane curve can be rolled along). Held for a propagation step, it rolls the object
 without slip or spin along the straight plane segment of heading ``atan2(vy, vx)`` and
 length ``|w|·dt``, integrated by :func:`~ompl_rolling.geometry.development.develop` as

@@ -32,6 +32,7 @@ EXTRA_COLUMNS = {
     "rolling_seed": "INTEGER",
     "rolling_reason": "TEXT",
     "rolling_corners": "INTEGER",
+    "rolling_reference_length": "REAL",
     "rolling_lower_bound": "REAL",
 }
 
@@ -42,7 +43,7 @@ def _values(record) -> list:
     return [record.group, record.status, int(record.verified), int(record.exact_verified),
             finite(record.position_error), finite(record.orientation_error), record.planning_time,
             record.rolled_length, record.maneuvers, record.collision_checks, record.seed, record.reason,
-            record.corners, finite(record.lower_bound)]
+            record.corners, finite(record.reference_length), finite(record.lower_bound)]
 
 
 def write_database(records, destination: Path, log_folder: Path) -> Path:

@@ -7,11 +7,12 @@ in ``planner.result``:
 
 - ``LocalLocal-pair``: this package's planner as it comes (direct connection, route,
   loops sized by the free space, pair quanta, anytime shortening);
+- ``LocalLocal-quadrilateral``: the first release's planner: the local-local steering alone
+  (geodesic quadrilaterals of a fixed size, pair quanta; no direct connection, route or
+  shortening);
 - ``LocalLocal-commutator``: the same with the paper's commutator quanta;
-- ``LocalLocal-quadrilateral``: the first release's planner: the local-local steering alone,
-  with geodesic quadrilaterals of a fixed size, no direct connection, route or shortening;
 - ``Continuation``: the same iterative scheme with a continuation (Newton) local step
-  in place of Steps 1–3;
+  in place of Steps 1–3 (the baseline of the first release, also without the new stages);
 - ``control-RRT``, ``control-KPIECE1``, ...: OMPL's control planners on the rolling
   kinematics (controls: the contact's plane velocity).
 
@@ -23,6 +24,11 @@ from __future__ import annotations
 import dataclasses
 
 from ..errors import InvalidInputError
+
+
+#: The first release's planner: the steering along γ alone, and its loops.
+_STEERING_ONLY = dict(direct=False, route=False, optimize=False)
+_FIXED_QUADRILATERALS = dict(loops="quadrilateral", size_loops=False)
 
 
 def _rolling_planner(name: str, planner: dict | None = None, **steering):
@@ -54,11 +60,11 @@ def compared_planners() -> dict:
     """Name → factory ``make(setup, time) -> ob.Planner``, in report order."""
     planners = {
         "LocalLocal-pair": _rolling_planner("LocalLocal-pair", quanta="pair"),
-        "LocalLocal-commutator": _rolling_planner("LocalLocal-commutator", quanta="commutator"),
-        "LocalLocal-quadrilateral": _rolling_planner(
-            "LocalLocal-quadrilateral", dict(direct=False, route=False, optimize=False),
-            loops="quadrilateral", size_loops=False),
-        "Continuation": _rolling_planner("Continuation", local_method="continuation"),
+        "LocalLocal-quadrilateral": _rolling_planner("LocalLocal-quadrilateral", _STEERING_ONLY, quanta="pair",
+                                                     **_FIXED_QUADRILATERALS),
+        "LocalLocal-commutator": _rolling_planner("LocalLocal-commutator", _STEERING_ONLY, quanta="commutator",
+                                                  **_FIXED_QUADRILATERALS),
+        "Continuation": _rolling_planner("Continuation", _STEERING_ONLY, local_method="continuation"),
     }
     for kind in _control_planner_names():
         planners[f"control-{kind}"] = _control_planner(kind)

@@ -47,7 +47,9 @@ def summarize(records: list[dict]) -> list[dict]:
             "approx_position_error": _median([r["position_error"] for r in approximate]),
             "approx_orientation_error": _median([r["orientation_error"] for r in approximate]),
             "rolled_length": _median([r["rolled_length"] for r in exact]),
-            "efficiency": _median([r["rolled_length"] / r["lower_bound"] for r in exact if _positive(r.get("lower_bound"))]),
+            "efficiency": _median([r["rolled_length"] / r["reference_length"] for r in exact
+                                   if _positive(r.get("reference_length"))]),
+            "lower_bound": _median([r.get("lower_bound") for r in runs]),
             "maneuvers": _median([r["maneuvers"] for r in exact]),
             "corners": _median([r.get("corners") for r in exact]),
             "collision_checks": _median([r["collision_checks"] for r in runs]),
@@ -59,14 +61,15 @@ def summarize(records: list[dict]) -> list[dict]:
 def markdown_table(rows: list[dict]) -> str:
     head = ("| task | planner | exact | approx. | failed | median time (s) | median time, exact (s) "
             "| approx.: median position error (m) | approx.: median orientation error (rad) "
-            "| rolled length, exact (m) | efficiency | maneuvers | corners | collision checks |")
+            "| rolled length, exact (m) | lower bound (m) | efficiency | maneuvers | corners | collision checks |")
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
     for r in rows:
         lines.append(
             f"| {r['task']} | {r['planner']} | {r['exact']}/{r['runs']} | {r['approximate']} | {r['failed']} "
             f"| {_fmt(r['median_time'], '.2f')} | {_fmt(r['median_time_exact'], '.2f')} "
             f"| {_fmt(r['approx_position_error'])} | {_fmt(r['approx_orientation_error'])} "
-            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['efficiency'], '.2f')} | {_fmt(r['maneuvers'], '.0f')} "
+            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['lower_bound'], '.2f')} | {_fmt(r['efficiency'], '.2f')} "
+            f"| {_fmt(r['maneuvers'], '.0f')} "
             f"| {_fmt(r['corners'], '.0f')} | {_fmt(r['collision_checks'], '.0f')} |")
     return "\n".join(lines)
 
@@ -90,7 +93,8 @@ def write_report(records: list[dict], folder: Path, *, title: str, command: str,
             "path, where a robot must stop) are medians over the exact runs. **Efficiency** is rolled length / "
             "(plane distance + smallest half-width of the body × rotation angle from start to goal): 1 is the "
             "reference of translating and turning one after the other (a plan that does both at once can score "
-            "below 1).", "",
+            "below 1). The **lower bound** max(plane distance, smallest radius of curvature × rotation angle) "
+            "is one no plan can beat: the body turns at most 1 / radius per metre rolled.", "",
             markdown_table(rows), "",
             f"Motions that failed the verifier's rolling or collision checks: {unverified}.", ""]
     if errors:

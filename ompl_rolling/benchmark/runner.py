@@ -77,7 +77,8 @@ class RunRecord:
     failures: list
     log: str  # the OMPL Benchmark log's text
     corners: int = 0  # heading jumps of the plane path: where a robot must stop
-    lower_bound: float = math.nan  # the efficiency's reference length d + r θ (m), see reference_length
+    reference_length: float = math.nan  # d + r θ (m), the efficiency's scale (see reference_lengths)
+    lower_bound: float = math.nan  # max(d, r_c θ) (m): no plan of the task rolls less
     cost_history: list = field(default_factory=list)  # [(planning time s, rolled length m)], as it improved
 
 
@@ -139,40 +140,53 @@ def discover_tasks(paths) -> list[Path]:
 _SETUPS: dict = {}  # per worker process: task path → (task, RollingSetup), built once
 
 
-def smallest_half_width(surface, directions: int = 400) -> float:
-    """Half the body's smallest width, min over n of (h(n) + h(−n)) / 2 with h its support
-    function (m): an ellipsoid's smallest semi-axis, a sphere's radius. Sampled on the
-    coordinate axes and a Fibonacci sphere of ``directions``, so for other bodies it may
-    exceed the true minimum by a little (a bound that is a little generous to the plans)."""
-    k = np.arange(directions) + 0.5
-    z = 1.0 - 2.0 * k / directions
+def _sample_directions(count: int = 400) -> np.ndarray:
+    """The coordinate axes and a Fibonacci sphere of ``count`` unit vectors."""
+    k = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * k / count
     phi = math.pi * (1.0 + math.sqrt(5.0)) * k
     rho = np.sqrt(1.0 - z * z)
-    normals = np.vstack([np.eye(3), np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])])
+    return np.vstack([np.eye(3), np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])])
 
+
+def body_scales(surface) -> tuple[float, float]:
+    """(half the smallest width, the smallest radius of curvature) of the body (m), from its
+    support function h: min over n of (h(n) + h(−n)) / 2, and of the smaller tangential
+    eigenvalue of h's Hessian. For an ellipsoid a ≥ b ≥ c: c and c² / a; for a ball r and r.
+    Sampled on the coordinate axes and a Fibonacci sphere, so for other bodies each may
+    exceed its true minimum by a little."""
     from ..verification import body_of
 
     body = body_of(surface)  # its support map has no chart, hence no poles
+    normals = _sample_directions()
 
     def support(n):
         points, _ = body.support(n)
         return np.einsum("ij,ij->i", points, n)
-    return float(np.min(0.5 * (support(normals) + support(-normals))))
+    half_width = float(np.min(0.5 * (support(normals) + support(-normals))))
+    # The Hessian of a 1-homogeneous function annihilates n: its eigenvalues are 0 and the
+    # two principal radii of curvature at the support point.
+    radii = np.linalg.eigvalsh(body.support_hessian(normals))[:, 1]
+    return half_width, float(np.min(radii))
 
 
-def reference_length(task) -> float:
-    """``d + r θ``: the plane distance from start to goal contact plus the body's smallest
-    half-width times the rotation angle between start and goal (m), what a ball needs to
-    translate and to turn one after the other. The report's efficiency is rolled length /
-    this. It is a reference, not a strict bound: a rolled length L only has to exceed
-    ``max(d, θ / κ_max)`` (κ_max the largest curvature of the surface: the body turns at
-    most κ_max per metre), so a plan that turns while it travels can score below 1.
+def reference_lengths(task) -> tuple[float, float]:
+    """(``d + r θ``, ``max(d, r_c θ)``) in metres, for the report's efficiency and bound.
+
+    d: the plane distance from start to goal contact; θ: the rotation angle between start
+    and goal orientation; r: half the body's smallest width; r_c: its smallest radius of
+    curvature. ``d + r θ`` is what a ball needs to translate and to turn one after the
+    other: the efficiency is rolled length / it, a scale, not a bound (a plan that turns
+    while it travels can score below 1). ``max(d, r_c θ)`` is a true lower bound: the body
+    turns at most 1 / r_c radians per metre rolled, and the contact moves as far as it rolls.
     """
     from ..kinematics.pose import rotation_angle
 
     (R_start, contact_start), (R_goal, contact_goal) = task.start_pose, task.goal_pose
     distance = float(np.linalg.norm(np.asarray(contact_goal) - np.asarray(contact_start)))
-    return distance + smallest_half_width(task.surface) * float(rotation_angle(R_start, R_goal))
+    angle = float(rotation_angle(R_start, R_goal))
+    half_width, radius = body_scales(task.surface)
+    return distance + half_width * angle, max(distance, radius * angle)
 
 
 def _setup_for(path: str):
@@ -181,7 +195,7 @@ def _setup_for(path: str):
 
     if path not in _SETUPS:
         task = load_task(path)
-        _SETUPS[path] = (task, RollingSetup.from_task(task, log_level="LOG_NONE"), reference_length(task))
+        _SETUPS[path] = (task, RollingSetup.from_task(task, log_level="LOG_NONE"), reference_lengths(task))
     return _SETUPS[path]
 
 
@@ -201,7 +215,7 @@ def _run(spec: RunSpec) -> RunRecord:
     from ..planning.space import seed_ompl
     from .planners import compared_planners
 
-    task, setup, lower_bound = _setup_for(spec.task)
+    task, setup, (reference, lower_bound) = _setup_for(spec.task)
     planner = compared_planners()[spec.planner](setup, spec.time)
     benchmark = ot.Benchmark(setup.simple_setup, spec.experiment)
     benchmark.addPlanner(planner)
@@ -226,7 +240,8 @@ def _run(spec: RunSpec) -> RunRecord:
         return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, "none", False, False,
                          errors["position"], errors["orientation"],
                          plan.stats["planning_time"] if plan else spec.time, 0.0, 0, 0,
-                         plan.reason if plan else "no result", [], log_text, lower_bound=lower_bound)
+                         plan.reason if plan else "no result", [], log_text, reference_length=reference,
+                         lower_bound=lower_bound)
     R, t = plan.poses()
     history = [(float(h["time"]), float(h["rolled_length"])) for h in plan.stats.get("cost_history", [])]
     report = task.verify(R, t, plan.x)
@@ -237,7 +252,7 @@ def _run(spec: RunSpec) -> RunRecord:
                      float(plan.stats["planning_time"]), float(plan.stats["rolled_length"]),
                      int(plan.stats["maneuvers"]), int(plan.stats.get("collision_checks", 0)), plan.reason,
                      failures, with_cost_progress(log_text, history), corners=int(plan.stats.get("corners", 0)),
-                     lower_bound=lower_bound, cost_history=history)
+                     reference_length=reference, lower_bound=lower_bound, cost_history=history)
 
 
 def with_cost_progress(log_text: str, history) -> str:

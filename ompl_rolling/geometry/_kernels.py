@@ -9,7 +9,7 @@ compiled *derivative function* ``derivs(params, u1, u2, D)`` that fills the
 
     D[0] = f,  D[1] = f_u,  D[2] = f_v,  D[3] = f_uu,  D[4] = f_uv,  D[5] = f_vv
 
-Conventions are those of ``shared/docs/ROLLING_MATH.md``: Gauss frame
+Conventions are those of ``docs/method.md``: Gauss frame
 ``x_o = f_u/|f_u|``, ``y_o`` the unit part of ``f_v`` orthogonal to ``x_o``,
 ``z_o = x_o × y_o`` outward; the metric form ``M_o`` is upper triangular.
 """
@@ -133,7 +133,7 @@ def contact_rates(D, psi, alpha, rate):
     """Right-hand side of the contact equations for plane velocity (cos α, sin α).
 
     ``u' = M_o^-1 R_ψ w``, ``ψ' = T_o R_ψ w``, ``x' = w`` with ``R_ψ w`` =
-    (cos β, sin β), β = -α - ψ (ROLLING_MATH.md §2). Fills ``rate`` (5,).
+    (cos β, sin β), β = -α - ψ (docs/method.md §2). Fills ``rate`` (5,).
     Returns False where the frame degenerates (a chart singularity).
     """
     m11, m12, m22, T1, T2 = metric_and_torsion(D)

@@ -4,7 +4,7 @@ Rolling the surface on the plane so that the contact point on the plane follows
 a path of straight segments and circular arcs makes the contact trace on the
 surface the *development* of that path: straight segments become unit-speed
 geodesics of the same length. This module is the one place that integrates the
-contact equations (ROLLING_MATH.md §2); geodesics, parallel transport and
+contact equations (docs/method.md §2); geodesics, parallel transport and
 rolled trajectories are all built on :func:`develop`.
 """
 
@@ -31,7 +31,7 @@ MAX_STEPS = 2_000_000
 def plane_heading(body_direction, psi):
     """Plane heading α that rolls the body direction β (Gauss-frame angle) at state angle ψ.
 
-    ``R_ψ (cos α, sin α) = (cos β, sin β)`` gives ``β = -α - ψ`` (ROLLING_MATH.md §2),
+    ``R_ψ (cos α, sin α) = (cos β, sin β)`` gives ``β = -α - ψ`` (docs/method.md §2),
     so ``α = -β - ψ``: the one place this relation is written in Python.
     """
     return -body_direction - psi

@@ -1,4 +1,4 @@
-"""Rigid-body pose of the rolling object from its contact state, and back (ROLLING_MATH.md §3).
+"""Rigid-body pose of the rolling object from its contact state, and back (docs/method.md §1).
 
 A pose ``(R, t)`` maps body coordinates to world: ``y = R q + t``. With the Gauss
 frame ``F = [x_o y_o z_o]`` at the contact ``u`` and

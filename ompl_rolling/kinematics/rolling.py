@@ -18,7 +18,7 @@ from .pose import state_to_pose
 
 @dataclass(frozen=True)
 class RollingState:
-    """Contact state p = (u, x, ψ) ∈ R² × R² × S¹ (ROLLING_MATH.md §1)."""
+    """Contact state p = (u, x, ψ) ∈ R² × R² × S¹ (docs/method.md §1)."""
 
     u: np.ndarray
     x: np.ndarray

@@ -4,7 +4,7 @@ A loop is a plane polyline that, rolled from a contact state ``(base, x, ψ_ref)
 brings the contact on the body back to ``base``. Its action ``Ξ = (v, Δψ)`` is the
 translation of the plane contact and the change of ψ. Started at ``ψ_ref + δ``
 instead, the body path is the same and its plane trace is rotated by ``−δ``
-(``R_{ψ+δ} = Rot(−δ) R_ψ``, ROLLING_MATH §4), so the loop's headings shift by ``−δ``
+(``R_{ψ+δ} = Rot(−δ) R_ψ``, docs/method.md §2–§3), so the loop's headings shift by ``−δ``
 and ``v`` turns by ``e^{−iδ}``. Hence the group law, in complex notation,
 
     Ξ(l2 ∘ l1) = (v1 + v2 e^{−iΔψ1},  Δψ1 + Δψ2)        (l1 first, then l2)

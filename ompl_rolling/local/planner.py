@@ -22,7 +22,7 @@ Two kinds of pure-translation quanta for Step 3:
 - ``"commutator"`` (the paper's): ``[R(θ, ρ), R(θ + π/2, ρ)]``, rotation-free by the
   group law, translating ``O(ρ⁵)``;
 - ``"pair"``: ``R(θ, ρ) ∘ R(θ + π, ρ')⁻¹`` with ρ' tuned so both Δψ are equal,
-  translating ``O(ρ³)`` (ROLLING_MATH §4): far less rolling per unit of translation.
+  translating ``O(ρ³)`` (docs/method.md §2–§3): far less rolling per unit of translation.
 """
 
 from __future__ import annotations

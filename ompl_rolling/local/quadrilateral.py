@@ -4,7 +4,7 @@ Four geodesics based at ``u_base``: ``φ1`` (the first side) and ``φ1⊥`` leav
 base at a right angle, both of length ρ, reaching ``u1`` and ``u1'``; ``φ2⊥``
 leaves ``u1`` perpendicular to ``φ1`` and ``φ2`` leaves ``u1'`` perpendicular to
 ``φ1⊥``; they meet at ``u2``. Rolling the loop ``u_base → u1 → u2 → u1' → u_base``
-makes the plane contact trace four straight segments (ROLLING_MATH §4, eq. 11)
+makes the plane contact trace four straight segments (docs/method.md §2–§3, eq. 11)
 
     headings  θ,  θ + π/2,  θ + 3π/2 − φ,  θ − φ;   lengths  ρ, ρ1, ρ1', ρ
 
@@ -13,7 +13,7 @@ its outward normal, the same turns are right turns). The loop's action is
 ``Ξ = (v, Δψ)`` with ``v = e^{iθ}(ρ + ρ1 e^{iπ/2} + ρ1' e^{i(3π/2 − φ)} + ρ e^{−iφ})``
 and, by Gauss–Bonnet, ``Δψ = φ − π/2`` (eq. 12).
 
-Conventions (ROLLING_MATH §1–§2): body directions are Gauss-frame angles β (from
+Conventions (docs/method.md §1–§2): body directions are Gauss-frame angles β (from
 ``x_o`` towards ``y_o``); a plane heading α rolled at state angle ψ moves the contact
 on the body in direction ``β = −α − ψ``.
 """
@@ -163,7 +163,7 @@ def geodesic_quadrilateral(surface: Surface, u_base, psi: float, theta: float, r
         beta1 = -theta - psi
         phi1 = exp_map(surface, u_base, beta1, rho)
         # φ1⊥ is φ1 turned right by π/2 on the body (left on the plane): the trace turns
-        # counter-clockwise, ROLLING_MATH §4.
+        # counter-clockwise, docs/method.md §2–§3.
         phi1_perp = exp_map(surface, u_base, beta1 - _HALF_PI, rho)
         u1, u1_prime = phi1.end, phi1_perp.end
         # φ2⊥ from u1 continues the loop with another right turn on the body; φ2 from u1'

@@ -9,7 +9,7 @@ contact-equation code of :mod:`ompl_rolling.geometry` and
 - :mod:`.bodies`: convex bodies given by their support function (closed form for ellipsoids;
   from the chart's point map alone for parametric surfaces).
 - :mod:`.rigid_body`: a reference roller integrating ``(R, t)`` directly.
-- :mod:`.verifier`: the checks of ROLLING_MATH §7 (with its own SO(3) helpers,
+- :mod:`.verifier`: the checks of docs/method.md §6 (with its own SO(3) helpers,
   kept private so that nothing here shares code with the package's pose module).
 """
 

@@ -1,4 +1,4 @@
-"""First-principles checks of a sampled rolling trajectory (ROLLING_MATH §7).
+"""First-principles checks of a sampled rolling trajectory (docs/method.md §6).
 
 The checks use only rigid-body poses ``(R, t)`` (body to world,
 ``y = R q + t``) and the body's support function: no surface chart, Gauss
@@ -401,7 +401,7 @@ def verify_trajectory(
     still fails. The obstacle certificate bounds every body point's motion by
     ``|Δt| + θ · bounding_radius`` (θ the step's rotation angle), which holds
     for the interpolation "t linear, R along the geodesic"; for a dense step it
-    relies on the sampling alone, as ROLLING_MATH §7 prescribes.
+    relies on the sampling alone, as docs/method.md §6 prescribes.
     """
     R = _array("R", R, (None, 3, 3))
     n = R.shape[0]

@@ -10,4 +10,4 @@ workspace:
 start: {orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}
 goal: {orientation: [0.7071068, 0, 0, 0.7071068], contact: [1.25, 0.1]}
 tolerance: {position: 1.0e-3, orientation: 1.0e-3}
-planner: {global: RRTConnect, time: 30.0, seed: 1}
+planner: {global: RRTConnect, time: 60.0, seed: 1}
