@@ -138,3 +138,22 @@ def test_rolling_setup_with_the_continuation_baseline(sphere):
     R, t = plan.poses()
     report = verify_trajectory(body_of(sphere), R, t, plan.x, obstacles=world)
     assert report.ok, report.summary()
+
+
+def test_the_continuation_steering_takes_rejected_plans_in_clutter():
+    """Among boxes some continuation plans collide: they are rejected and retried (a crash
+    once), and what is kept is real rolling, free of the boxes."""
+    from pathlib import Path
+
+    from ompl_rolling.task import load_task
+
+    task = load_task(Path(__file__).resolve().parents[1] / "configs" / "bench" / "clutter" / "ball_boxes.yaml")
+    setup = RollingSetup.from_task(task)
+    setup.set_planner("RRTConnect", global_time=0.5, local_method="continuation", direct=False, route=False,
+                      optimize=False, size_loops=False)
+    plan = setup.solve(time=8.0, seed=1)
+    assert plan.stats["rejected_local_plans"]["collision"] > 0, plan.stats["rejected_local_plans"]
+    assert len(plan.s) > 1
+    R, t = plan.poses()
+    report = verify_trajectory(body_of(plan.surface), R, t, plan.x, obstacles=task.world)
+    assert all(c.passed for c in report.checks if not c.name.startswith("goal")), report.summary()

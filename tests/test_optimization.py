@@ -163,3 +163,37 @@ def test_a_cost_threshold_stops_the_solve():
     assert plan.stats["optimization"]["stopped_by"] == "cost threshold", plan.stats["optimization"]
     assert plan.stats["optimization"]["accepted"] == 1 and plan.stats["rolled_length"] <= threshold
     assert plan.status == "exact"
+
+
+# -- the route ----------------------------------------------------------------------------
+
+def test_a_ball_rolls_the_route_through_a_gap_and_turns_where_there_is_room():
+    """A ball 1 m through a 32 cm gap in a wall, turned 2 rad about a tilted axis: the route
+    (γ's straight line) is rolled as it is, and the turn is done by one connection away from
+    the wall; the plan lands on the goal, passes the verifier and keeps out of the wall. (Along
+    y: rolled along x from rest, the contact would run into a pole of the sphere's chart.)"""
+    from ompl_rolling.kinematics.pose import state_to_pose
+    from ompl_rolling.planning.route import plan_along_route, route_pieces
+    from ompl_rolling.trajectory import sample_spacing
+
+    ball = Sphere(0.1)
+    wall = [Box((side * 0.56, 0.5, 0.15), (0.8, 0.08, 0.3)) for side in (-1, 1)]
+    world = World(ball, wall, PlaneBounds((-0.8, 0.8), (-0.4, 1.4)))
+    start = resting(ball, [0, 0, 0, 1], [0.0, 0.0])
+    goal = resting(ball, axis_angle([0.3, -0.4, 0.6], 2.0), [0.0, 1.0])
+    R_goal, _ = state_to_pose(ball, goal.u, goal.x, goal.psi)
+
+    def reached(state):
+        R, _ = state_to_pose(ball, state.u, state.x, state.psi)
+        return np.linalg.norm(state.x - goal.x) < 1e-6 and rotation_angle(R, R_goal) < 1e-6
+
+    route = route_pieces([[0.0, 0.0], [0.0, 1.0]])
+    found, rolls = plan_along_route(ball, world, route, start, goal, reached, ConnectionOptions(seed=0),
+                                    keep_clear=0.0, max_step=sample_spacing(ball))
+    assert found is not None and rolls > 0
+    assert len(found.turns_at) == 1 and abs(found.turns_at[0] - 0.5) > 0.15  # not in the gap
+    assert reached(found.path.final_state)
+    R, t = found.path.poses()
+    report = verify_trajectory(body_of(ball), R, t, found.path.x, obstacles=world)
+    assert report.ok, report.summary()
+    assert found.path.s[-1] < 3.0  # 1 m of route and one turn (about 2 rad × r plus detours)

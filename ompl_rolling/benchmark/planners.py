@@ -26,7 +26,8 @@ import dataclasses
 from ..errors import InvalidInputError
 
 
-#: The first release's planner: the steering along γ alone, and its loops.
+#: The first release's planner: the steering along γ alone, and its loops (``size_loops``
+#: False also keeps its reach along γ: one neighbourhood).
 _STEERING_ONLY = dict(direct=False, route=False, optimize=False)
 _FIXED_QUADRILATERALS = dict(loops="quadrilateral", size_loops=False)
 
@@ -64,7 +65,8 @@ def compared_planners() -> dict:
                                                      **_FIXED_QUADRILATERALS),
         "LocalLocal-commutator": _rolling_planner("LocalLocal-commutator", _STEERING_ONLY, quanta="commutator",
                                                   **_FIXED_QUADRILATERALS),
-        "Continuation": _rolling_planner("Continuation", _STEERING_ONLY, local_method="continuation"),
+        "Continuation": _rolling_planner("Continuation", _STEERING_ONLY, local_method="continuation",
+                                         size_loops=False),
     }
     for kind in _control_planner_names():
         planners[f"control-{kind}"] = _control_planner(kind)

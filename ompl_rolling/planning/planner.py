@@ -43,6 +43,11 @@ from .steering import SteeringOptions, steer_along
 #: no path on the corridor with their default sample counts.
 GLOBAL_PLANNERS = ("RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar")
 
+#: The route stage tries at most this many holonomic paths, while its rolls stay below the
+#: budget (a route that succeeds takes about 8 000 rolls; one that fails at once, none).
+_ROUTE_ATTEMPTS = 3
+_ROUTE_ROLLS = 16_000
+
 
 def available_global_planners() -> list[str]:
     """The names of :data:`GLOBAL_PLANNERS` bound in this OMPL build."""
@@ -118,7 +123,8 @@ class RollingPlannerOptions:
         (:func:`~ompl_rolling.optimize.shortest_connection`, within ``connection.max_rolls``);
         the global planner and the steering run only when none is found.
     route : before steering along γ, roll along its plane route and turn the body where
-        there is room (:func:`~.route.plan_along_route`); steer when that fails.
+        there is room (:func:`~.route.plan_along_route`), along up to three γ while the
+        stage's work budget lasts; steer along the last when that fails.
     connection : options of the direct search and of the turn along a route.
     optimize : once an exact plan exists, shorten it while the work budget
         (``shortcut.max_rolls``) and the time last, or until the problem definition's
@@ -299,7 +305,25 @@ class RollingPlanner(PlanResultPlanner):
                 reasons.append("time limit" if should_stop() else "no holonomic path found")
                 break
             if opts.route and replans == 0:
-                routed = self._along_route(gamma, tolerance, should_stop, stats)
+                # Whether a route can be rolled depends on γ: while the route stage's work
+                # budget lasts, a failed route is retried along a new γ (the next of the seed's
+                # stream); the steering then follows the first γ.
+                route_rolls, attempts, route_gamma = 0, 0, gamma
+                while True:
+                    routed, spent = self._along_route(route_gamma, tolerance, should_stop, stats)
+                    route_rolls, attempts = route_rolls + spent, attempts + 1
+                    stats["route"].update(rolls=route_rolls, attempts=attempts)
+                    if routed is not None or route_rolls >= _ROUTE_ROLLS or attempts == _ROUTE_ATTEMPTS \
+                            or should_stop():
+                        break
+                    t0 = time.perf_counter()
+                    # Any free γ will do for another route: the first one RRTConnect finds (an
+                    # anytime planner would spend its whole budget improving it).
+                    retry, retry_exact = self._holonomic_path(current, problem.goal, ptc, interrupts, "RRTConnect")
+                    global_time += time.perf_counter() - t0
+                    if retry is None or not retry_exact:
+                        break
+                    route_gamma = retry
                 if routed is not None:
                     plans.append(routed)
                     if ompl_path is not None:
@@ -325,9 +349,9 @@ class RollingPlanner(PlanResultPlanner):
                       "holonomic_path_exact": bool(gamma_exact)})
         return plans
 
-    def _along_route(self, gamma, tolerance, should_stop, stats) -> LocalPlan | None:
+    def _along_route(self, gamma, tolerance, should_stop, stats) -> tuple[LocalPlan | None, int]:
         """A plan along γ's plane route that turns the body where there is room
-        (:func:`~.route.plan_along_route`), or None."""
+        (:func:`~.route.plan_along_route`), or None; and the rolls it took."""
         problem, opts = self.problem, self.options
         t0 = time.perf_counter()
         route = route_pieces(np.array([p.x for p in gamma]))
@@ -336,10 +360,10 @@ class RollingPlanner(PlanResultPlanner):
                                         max_step=self._max_step(), should_stop=should_stop)
         stats["route"] = {"found": found is not None, "rolls": rolls, "time": time.perf_counter() - t0}
         if found is None:
-            return None
+            return None, rolls
         stats["route"].update(turns_at=list(found.turns_at))
         return plan_of_path(problem.surface, problem.start, problem.goal, tolerance, found.segments, found.path,
-                            maneuvers=corner_count(found.segments) + 1, steps={"route": stats["route"]})
+                            maneuvers=corner_count(found.segments) + 1, steps={"route": stats["route"]}), rolls
 
     def _shorten(self, plans, tolerance, should_stop, satisfied, report, stats, history, started) -> list:
         """Anytime shortening of an exact plan (:class:`~ompl_rolling.optimize.PlanShortener`)."""
@@ -371,9 +395,11 @@ class RollingPlanner(PlanResultPlanner):
         return sample_spacing(self.problem.surface, self.options.steering.max_step)
 
     # -- the holonomic path γ ----------------------------------------------------------
-    def _holonomic_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts"):
+    def _holonomic_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts",
+                        planner: str | None = None):
         """γ from start to goal as a list of states, and whether it reaches the goal (None if
-        the global planner found nothing or the time is up).
+        the global planner found nothing or the time is up). ``planner``: another global
+        planner than the options' for this γ.
 
         γ keeps the validity checker's clearance margin from the obstacles, a free tube for
         the steering's loops. When the global planner finds no exact path with it, the margin
@@ -389,7 +415,7 @@ class RollingPlanner(PlanResultPlanner):
                 checker.clearance_margin = margin / 4 ** k
                 if k:  # a stream of its own: not one that depends on how far the timed-out try got
                     seed_ompl(seed + k)
-                gamma, exact = self._global_path(start, goal, ptc, interrupts)
+                gamma, exact = self._global_path(start, goal, ptc, interrupts, planner)
                 if exact:
                     return gamma, exact
                 if found[0] is None:
@@ -400,10 +426,11 @@ class RollingPlanner(PlanResultPlanner):
             checker.clearance_margin = margin
         return found
 
-    def _global_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts"):
+    def _global_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts",
+                     planner: str | None = None):
         """One global planning of γ (see :meth:`_holonomic_path`)."""
         si = self.si
-        inner = make_global_planner(self.options.global_planner, si)
+        inner = make_global_planner(planner or self.options.global_planner, si)
         pdef = ob.ProblemDefinition(si)
         s, g = si.allocState(), si.allocState()
         self.rolling_space.write(s, start)

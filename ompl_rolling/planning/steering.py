@@ -147,12 +147,13 @@ def steer_along(surface: Surface, world, gamma: list[RollingState], start: Rolli
             return outcome
         j = _farthest_within(surface, gamma, i, p, scale * reach_x, scale * reach_psi)
         target = goal if j == len(gamma) - 1 else gamma[j]
+        sized = False  # loops sized by the free space (the local-local steering's, when asked)
         if options.local_method == "continuation":  # the baseline of issue #5
             from ..baselines.continuation import ContinuationPlanner
             planner = ContinuationPlanner(surface, neighbourhood=neighbourhood, max_step=max_step,
                                           orientation=turns * math.pi / 2)
         else:
-            size, sized = neighbourhood, False
+            size = neighbourhood
             if options.size_loops:
                 if (j, turns) not in fitted:
                     fitted[(j, turns)] = fitting_loop_size(surface, world, target, options.loops, turns * math.pi / 2,
