@@ -5,7 +5,8 @@
 - :mod:`.shortcut`: an anytime improver of a whole plan by such connections.
 """
 
-from .connection import Connection, ConnectionOptions, shortest_connection
+from .connection import Connection, ConnectionOptions, certified_roll, shortest_connection
 from .shortcut import PlanShortener, ShortcutOptions
 
-__all__ = ["Connection", "ConnectionOptions", "PlanShortener", "ShortcutOptions", "shortest_connection"]
+__all__ = ["Connection", "ConnectionOptions", "PlanShortener", "ShortcutOptions", "certified_roll",
+           "shortest_connection"]

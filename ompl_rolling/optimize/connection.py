@@ -347,6 +347,21 @@ def rotation_between(surface: Surface, a: RollingState, b: RollingState) -> floa
     return float(rotation_angle(Ra, Rb))
 
 
+
+def certified_roll(surface: Surface, world, start: RollingState, pieces, *, clearance: float, max_step: float,
+                   reached: Callable[[RollingState], bool] | None = None) -> RolledPath | None:
+    """``pieces`` rolled densely from ``start`` if the roll succeeds, ends where ``reached``
+    says it should (when given) and is certified inside the bounds and collision-free with
+    ``clearance`` (:meth:`~ompl_rolling.world.World.certify_motion`); else None."""
+    try:
+        path = roll_path(surface, start, pieces, max_step=max_step)
+    except NumericalFailure:
+        return None
+    if reached is not None and not reached(path.final_state):
+        return None
+    R, t = path.poses()
+    return path if world.certify_motion(path.x, R, t, clearance=clearance).ok else None
+
 def shortest_connection(surface: Surface, world, start: RollingState, goal: RollingState,
                         options: ConnectionOptions = ConnectionOptions(), *,
                         should_stop: Callable[[], bool] | None = None) -> tuple[Connection | None, int]:

@@ -26,8 +26,8 @@ import numpy as np
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.development import develop
 from ..geometry.surface import Surface
-from ..kinematics.rolling import RolledPath, RollingState, roll_path
-from .connection import ConnectionOptions, shortest_connection
+from ..kinematics.rolling import RolledPath, RollingState
+from .connection import ConnectionOptions, certified_roll, shortest_connection
 from ..kinematics.plane_paths import path_length, plane_pieces
 
 
@@ -212,11 +212,5 @@ class PlanShortener:
 
     def _verified(self, pieces: np.ndarray) -> RolledPath | None:
         """The plan rolled densely if it is certified, inside the bounds and reaches the goal."""
-        try:
-            path = roll_path(self.surface, self.start, pieces, max_step=self.max_step)
-        except NumericalFailure:
-            return None
-        if not self.reached(path.final_state):
-            return None
-        R, t = path.poses()
-        return path if self.world.certify_motion(path.x, R, t, clearance=self.options.keep_clear).ok else None
+        return certified_roll(self.surface, self.world, self.start, pieces, clearance=self.options.keep_clear,
+                              max_step=self.max_step, reached=self.reached)

@@ -34,7 +34,7 @@ from ..geometry.development import DevelopmentFailed
 from ..geometry.surface import Surface
 from ..kinematics.plane_paths import reversed_path
 from ..kinematics.rolling import RolledPath, RollingState, roll_path
-from ..optimize import ConnectionOptions, shortest_connection
+from ..optimize import ConnectionOptions, certified_roll, shortest_connection
 
 #: Turns about the vertical (rad) tried where the route can no longer be rolled.
 _YAWS = (0.5 * math.pi, -0.5 * math.pi, math.pi, 0.25 * math.pi, -0.25 * math.pi)
@@ -145,12 +145,15 @@ def plan_along_route(surface: Surface, world, route: np.ndarray, start: RollingS
         return None, rolls
     options = replace(connection, keep_clear=keep_clear, max_step=max_step)
     # The route backwards from the goal: from any of its states, the rest of the route lands on the goal.
-    backward, back_length = r.free_prefix(goal, reversed_path(route))
+    _, back_length = r.free_prefix(goal, reversed_path(route))
     joinable_from = r.total - back_length  # route arc length from which the backward part is free
 
     def backward_state(s: float) -> RollingState:
         rest = path_between(route, s, r.total)
         return roll_path(surface, goal, reversed_path(rest), max_step=max_step).final_state if len(rest) else goal
+
+    def rolled_to(t: float) -> RollingState:  # the state at route arc length t ≥ s, from the current one
+        return roll_path(surface, state, path_between(route, s, t), max_step=max_step).final_state if t > s else state
 
     def stopped() -> bool:
         return should_stop is not None and should_stop()
@@ -166,8 +169,7 @@ def plan_along_route(surface: Surface, world, route: np.ndarray, start: RollingS
             return None, rolls
         if reach >= joinable_from:  # join the backward part: the last turn
             for t in r.roomiest(forward, s, max(s, joinable_from), reach, places):
-                here = roll_path(surface, state, path_between(route, s, t), max_step=max_step).final_state \
-                    if t > s else state
+                here = rolled_to(t)
                 turn, spent = shortest_connection(surface, world, here, backward_state(t), options,
                                                   should_stop=should_stop)
                 rolls += spent
@@ -175,7 +177,8 @@ def plan_along_route(surface: Surface, world, route: np.ndarray, start: RollingS
                     continue
                 pieces = np.vstack(pieces_so_far + [path_between(route, s, t), turn.segments,
                                                     path_between(route, t, r.total)])
-                plan = _certified(surface, world, start, pieces, reached, keep_clear, max_step)
+                plan = certified_roll(surface, world, start, pieces, clearance=keep_clear, max_step=max_step,
+                                      reached=reached)
                 if plan is not None:
                     return RoutePlan(pieces, plan, tuple(turns + [t]), rolls), rolls
             return None, rolls
@@ -185,8 +188,7 @@ def plan_along_route(surface: Surface, world, route: np.ndarray, start: RollingS
         # the roomiest place on the way, the way that then rolls farthest.
         best = None
         for t in r.roomiest(forward, s, s, reach, 1):
-            here = roll_path(surface, state, path_between(route, s, t), max_step=max_step).final_state \
-                if t > s else state
+            here = rolled_to(t)
             for yaw in _YAWS:
                 turned = RollingState(here.u.copy(), here.x.copy(), here.psi + yaw)
                 _, farther = r.free_prefix(turned, path_between(route, t, r.total))
@@ -203,14 +205,3 @@ def plan_along_route(surface: Surface, world, route: np.ndarray, start: RollingS
         turns.append(t)
         state, s = turn.path.final_state, t
     return None, rolls
-
-
-def _certified(surface, world, start, pieces, reached, keep_clear, max_step) -> RolledPath | None:
-    try:
-        path = roll_path(surface, start, pieces, max_step=max_step)
-    except NumericalFailure:
-        return None
-    if not reached(path.final_state):
-        return None
-    R, t = path.poses()
-    return path if world.certify_motion(path.x, R, t, clearance=keep_clear).ok else None

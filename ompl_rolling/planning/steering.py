@@ -20,8 +20,9 @@ import numpy as np
 
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.surface import Surface
-from ..kinematics.rolling import RollingState, roll_path
+from ..kinematics.rolling import RollingState
 from ..local.families import FAMILIES, loop_family
+from ..optimize import certified_roll
 from ..trajectory import sample_spacing
 from ..local.planner import LocalLocalPlanner, LocalPlan, LocalTolerance
 from ..local.planner import LocalPlanningAborted
@@ -281,11 +282,9 @@ def fitting_loop_size(surface: Surface, world, state: RollingState, loops: str, 
 def _loop_fits(surface, world, state, family, theta, rho, keep_clear, max_step) -> bool:
     try:
         loop = family.loop(surface, state.u, state.psi, theta, rho)
-        path = roll_path(surface, state, loop.segments, max_step=max_step)
     except NumericalFailure:
         return False
-    R, t = path.poses()
-    return world.certify_motion(path.x, R, t, clearance=keep_clear).ok
+    return certified_roll(surface, world, state, loop.segments, clearance=keep_clear, max_step=max_step) is not None
 
 
 def _within(surface: Surface, p: RollingState, q: RollingState, tolerance: LocalTolerance) -> bool:
