@@ -15,6 +15,7 @@ test: $(STAMP)
 
 # The paper's corridor: plan, verify, write out/corridor/trajectory.json, corridor.png and corridor.gif.
 demo: $(STAMP)
+	$(VENV)/bin/ompl-rolling info --warm
 	$(PY) examples/corridor.py --out out/corridor
 	$(VENV)/bin/ompl-rolling verify out/corridor/trajectory.json --task configs/corridor.yaml
 

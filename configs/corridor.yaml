@@ -1,6 +1,6 @@
 # The paper's example: an ellipsoid with principal axes 30, 30 and 20 cm in a corridor 55 cm wide
 # and 25 cm high. Under the ceiling the contact normal must stay within about 42° of the short axis
-# (ROLLING_MATH.md §6), so the object can only advance by loops near its pole.
+# (docs/method.md), so the object can only advance by loops near its pole.
 # Start resting flat at one end; goal 1 m down the corridor with the heading turned by 90°.
 object: {shape: ellipsoid, semi_axes: [0.15, 0.15, 0.10]}
 workspace:

@@ -16,13 +16,13 @@ from pathlib import Path
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_APPROXIMATE = 0, 1, 2, 3
 
 
-def _info(_args) -> int:
+def _info(args) -> int:
     from importlib.metadata import PackageNotFoundError, version
 
     import numba
     import numpy
 
-    from . import __version__
+    from . import __version__, kernel_cache
     try:
         ompl_version = version("ompl")
     except PackageNotFoundError:
@@ -35,6 +35,11 @@ def _info(_args) -> int:
     except ImportError as exc:
         print(f"global planners: unavailable ({exc})")
     print(f"numpy {numpy.__version__}, numba {numba.__version__}, ompl {ompl_version}")
+    if args.warm and not kernel_cache.is_warm():
+        print("compiling the numba kernels ...", flush=True)
+        print(f"compiled in {kernel_cache.warm():.0f} s")
+    state = "warm" if kernel_cache.is_warm() else "not compiled yet (the first plan compiles; or run `ompl-rolling info --warm`)"
+    print(f"kernel cache: {', '.join(map(str, kernel_cache.cache_folders()))}: {state}")
     return EXIT_OK
 
 
@@ -70,12 +75,14 @@ def _plan(args) -> int:
         if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
             raise InvalidInputError(field, str(out), f"cannot write there: {folder} is not a writable folder")
 
+    from .kernel_cache import ensure_warm
     from .planning import RollingSetup
     from .planning.planner import check_global_planner
     from .task import load_task
 
     if args.planner is not None:
         check_global_planner(args.planner, "--planner")
+    ensure_warm(quiet=args.quiet or args.json)
     task = load_task(args.task)
     time_limit = args.time if args.time is not None else task.planner.time
     seed = args.seed if args.seed is not None else task.planner.seed
@@ -146,10 +153,12 @@ class _PlanProgress:
 
 
 def _verify(args) -> int:
+    from .kernel_cache import ensure_warm
     from .task import load_task
     from .trajectory import read_trajectory
 
     trajectory = read_trajectory(args.trajectory)  # first: it is quick, the task's checks compile
+    ensure_warm(quiet=args.quiet or args.json)
     report = load_task(args.task).verify(trajectory.R, trajectory.t, trajectory.contact)
     if args.json:
         print(json.dumps({"ok": report.ok, "failures": report.failures}))
@@ -177,6 +186,9 @@ def _animate(args) -> int:
         raise InvalidInputError("--fps", args.fps, f"only for animations ({', '.join(ANIMATION_SUFFIXES)})")
     if args.frames is not None and suffix not in ANIMATION_SUFFIXES + SCENE_SUFFIXES:
         raise InvalidInputError("--frames", args.frames, "only for animations and 3-D scenes")
+    if args.task is not None:
+        from .kernel_cache import ensure_warm
+        ensure_warm(quiet=args.quiet or args.json)
     task = load_task(args.task) if args.task is not None else None
     trajectory = read_trajectory(args.trajectory)
     options = {k: v for k, v in (("frames", args.frames), ("fps", args.fps)) if v is not None}
@@ -203,17 +215,35 @@ def _animate(args) -> int:
 def _bench(args) -> int:
     from tqdm import tqdm
 
-    from .benchmark import check_planner_names, compared_planners, run_benchmark, task_specs
+    from .benchmark import check_planner_names, compared_planners, journal, run_benchmark, task_specs
     from .benchmark.report import markdown_table
     from .benchmark.runner import check_run_options
     from .errors import InvalidInputError
     from .trajectory import jsonable
 
-    planners = check_planner_names(args.planners.split(",")) if args.planners else list(compared_planners())
     check_run_options(args.jobs, args.backend)
     if args.scheduler is not None and args.backend != "dask":
         raise InvalidInputError("--scheduler", args.scheduler, "needs --backend dask")
-    specs = task_specs(args.tasks, planners, runs=args.runs, set_runs=args.set_runs, time_limit=args.time)
+    if args.resume is not None:
+        given = [name for name, value in (("tasks", args.tasks), ("--out", args.out), ("--planners", args.planners),
+                                          ("--runs", args.runs), ("--set-runs", args.set_runs), ("--time", args.time))
+                 if value not in (None, [])]
+        if given:
+            raise InvalidInputError(given[0], getattr(args, given[0].lstrip("-").replace("-", "_")),
+                                    "not with --resume: the sweep's own are used")
+        out = args.resume
+        specs, command = journal.read_sweep(out)
+        command += " (resumed)"
+    else:
+        if not args.tasks:
+            raise InvalidInputError("tasks", [], "give task files or folders (or --resume DIR)")
+        planners = check_planner_names(args.planners.split(",")) if args.planners else list(compared_planners())
+        out = args.out or Path("out/bench")
+        specs = task_specs(args.tasks, planners, runs=2 if args.runs is None else args.runs,
+                           set_runs=1 if args.set_runs is None else args.set_runs, time_limit=args.time)
+        command = "ompl-rolling " + " ".join(sys.argv[1:])
+    from .kernel_cache import ensure_warm
+    ensure_warm(quiet=args.quiet or args.json)  # once here, not in every worker
     bar = tqdm(total=len(specs), unit="run", desc="benchmark", disable=args.quiet or args.json, file=sys.stderr)
 
     def progress(record):
@@ -221,8 +251,8 @@ def _bench(args) -> int:
         bar.update(1)
 
     with bar:
-        outcome = run_benchmark(specs, args.out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
-                                progress=progress, command="ompl-rolling " + " ".join(sys.argv[1:]))
+        outcome = run_benchmark(specs, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
+                                progress=progress, command=command, resume=args.resume is not None)
     unverified = sum(row["unverified"] for row in outcome.rows)
     if args.json:
         print(json.dumps(jsonable({"complete": outcome.complete, "runs": len(outcome.records), "of": len(specs),
@@ -243,7 +273,10 @@ def _bench(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ompl-rolling", description="Plan and check rolling motions among obstacles.")
     sub = parser.add_subparsers(dest="command", required=True)
-    info = sub.add_parser("info", help="versions, surfaces and the planners of this OMPL build")
+    from . import __version__
+    parser.add_argument("--version", action="version", version=f"ompl-rolling {__version__}")
+    info = sub.add_parser("info", help="versions, surfaces, the planners of this OMPL build and the kernel cache")
+    info.add_argument("--warm", action="store_true", help="compile the numba kernels now (once per machine)")
     info.set_defaults(run=_info)
     plan = sub.add_parser("plan", help="plan a task file and write the trajectory")
     plan.add_argument("task", type=Path, help="task file (YAML)")
@@ -269,10 +302,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="compare planners on task files; Planner Arena database and a report",
                            description="Run every planner on every task, several seeds each, verify every motion, "
                                        "and write OUT/benchmark.db (Planner Arena), OUT/runs.json and OUT/report.md.")
-    bench.add_argument("tasks", type=Path, nargs="+", help="task files or folders (searched for *.yaml)")
-    bench.add_argument("--out", type=Path, default=Path("out/bench"), help="results folder (default out/bench)")
-    bench.add_argument("--runs", type=int, default=2, help="runs (seeds) per task (default 2)")
-    bench.add_argument("--set-runs", type=int, default=1,
+    bench.add_argument("tasks", type=Path, nargs="*", help="task files or folders (searched for *.yaml)")
+    bench.add_argument("--out", type=Path, help="results folder (default out/bench)")
+    bench.add_argument("--resume", type=Path, metavar="DIR",
+                       help="continue the interrupted sweep in DIR: only its runs not yet done")
+    bench.add_argument("--runs", type=int, help="runs (seeds) per task (default 2)")
+    bench.add_argument("--set-runs", type=int,
                        help="runs per task of a task set NAME_00.yaml, NAME_01.yaml, ... (default 1)")
     bench.add_argument("--time", type=float, help="time limit per run (s; default: each task's)")
     bench.add_argument("--planners", help="comma-separated planners (default: all; see `ompl-rolling info`)")

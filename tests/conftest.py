@@ -9,6 +9,14 @@ from hypothesis import settings
 
 from ompl_rolling.geometry.surface import Ellipsoid, Sphere
 
+def pytest_configure(config):
+    """Compile the numba kernels once, before pytest-xdist starts its workers: every test
+    process (and every command-line child) then loads them from the disk cache."""
+    if not hasattr(config, "workerinput"):
+        from ompl_rolling.kernel_cache import ensure_warm
+        ensure_warm()
+
+
 # Property-based tests draw the same examples on every run: a failure reproduces, CI is stable.
 settings.register_profile("reproducible", derandomize=True)
 settings.load_profile("reproducible")
@@ -65,14 +73,16 @@ def run_concurrently(commands, cwd, timeout: float) -> list[tuple[int, str, str]
 QUARTER_TURN = (0, 0, 0.7071068, 0.7071068)
 
 
-def free_ball_task(goal_contact, goal_orientation=QUARTER_TURN, *, time: float = 20.0, seed: int | None = None) -> str:
+def free_ball_task(goal_contact, goal_orientation=QUARTER_TURN, *, time: float = 20.0, seed: int | None = None,
+                   obstacles: str = "") -> str:
     """A task file's text: a ball of radius 10 cm in free space (bounds ±1 m), from resting
     unturned at the origin to ``goal_contact`` turned by ``goal_orientation``, RRTConnect for
-    ``time`` seconds (with ``seed`` unless None: the task's default)."""
+    ``time`` seconds (with ``seed`` unless None: the task's default); ``obstacles``: the
+    workspace's obstacles as a YAML flow list's items (none by default)."""
     def flow(values):
         return "[" + ", ".join(str(v) for v in values) + "]"
     return (f"object: {{shape: sphere, radius: 0.1}}\n"
-            f"workspace: {{bounds: {{x: [-1, 1], y: [-1, 1]}}}}\n"
+            f"workspace: {{bounds: {{x: [-1, 1], y: [-1, 1]}}, obstacles: [{obstacles}]}}\n"
             f"start: {{orientation: [0, 0, 0, 1], contact: [0.0, 0.0]}}\n"
             f"goal: {{orientation: {flow(goal_orientation)}, contact: {flow(goal_contact)}}}\n"
             f"planner: {{global: RRTConnect, time: {time}" + ("" if seed is None else f", seed: {seed}") + "}\n")

@@ -103,13 +103,15 @@ def test_seed_0_plans_as_seed_1_every_time(tmp_path):
     from ompl_rolling.task import load_task
 
     path = tmp_path / "task.yaml"
-    path.write_text(TASK)
+    # A box across the straight way: the global planner samples (the direct connection and
+    # the straight segment in M use no random numbers).
+    path.write_text(free_ball_task([0.6, 0.0], seed=5, obstacles="{type: box, center: [0.3, 0.0, 0.25], "
+                                                                  "size: [0.1, 0.3, 0.5]}"))
     setup = RollingSetup.from_task(load_task(path))
-    setup.set_planner("RRTConnect", direct=False)  # the direct connection uses no random numbers
+    setup.set_planner("RRTConnect", direct=False)
     zero, other, zero_again, one = (setup.solve(time=20.0, seed=seed) for seed in (0, 7, 0, 1))
     assert zero.status == "exact"
-    # The global planner's work tells the random streams apart (in free space γ is
-    # simplified to the same path whatever the seed).
+    # The global planner's work tells the random streams apart.
     assert other.stats["collision_checks"] != zero.stats["collision_checks"]
     for plan in (zero_again, one):
         assert plan.stats["collision_checks"] == zero.stats["collision_checks"]

@@ -44,6 +44,15 @@ def corridor():
     return task, setup
 
 
+@pytest.fixture(scope="module")
+def pillars():
+    """A corridor whose straight segment in M is blocked by pillars: the global planner runs."""
+    task = load_task(ROOT / "configs" / "corridor_pillars.yaml")
+    setup = RollingSetup.from_task(task)
+    setup.set_planner("RRTConnect", **SLOW)
+    return task, setup
+
+
 def failed_checks(task, plan) -> set:
     R, t = plan.poses()
     return {c.name for c in task.verify(R, t, plan.x).checks if not c.passed}
@@ -80,8 +89,8 @@ def test_the_time_limit_stops_planning_within_its_margin(corridor):
     assert setup.options.global_time is None
 
 
-def test_the_global_planner_gets_no_more_than_the_remaining_time(corridor):
-    task, setup = corridor
+def test_the_global_planner_gets_no_more_than_the_remaining_time(pillars):
+    task, setup = pillars
     setup.set_planner("RRTstar", **SLOW, global_time=30.0)  # anytime: it would use all 30 s
     try:
         started = time.perf_counter()
@@ -131,10 +140,10 @@ def test_ctrl_c_stops_planning_and_returns_the_plan_so_far(corridor):
     assert signal.getsignal(signal.SIGINT) is previous  # the handler is only installed while solving
 
 
-def test_ctrl_c_inside_a_threaded_global_planner(corridor):
+def test_ctrl_c_inside_a_threaded_global_planner(pillars):
     """PRM* solves in two threads: a KeyboardInterrupt raised in its validity checks would end
     in std::terminate (the process aborts); the first Ctrl-C must stop it cleanly."""
-    task, setup = corridor
+    task, setup = pillars
     setup.set_planner("PRMstar", **SLOW, global_time=20.0)
     try:
         plan, wall = solve_interrupted(setup)
@@ -279,7 +288,7 @@ def test_ctrl_c_on_the_command_line_writes_the_best_trajectory(tmp_path):
     reader.start()
     try:
         assert planning.wait(timeout=240), "".join(lines)  # after the setup (its compilation) is done
-        time.sleep(3.0)
+        time.sleep(1.0)  # the corridor takes a few seconds
         process.send_signal(signal.SIGINT)
         sent = time.perf_counter()
         process.wait(timeout=60)

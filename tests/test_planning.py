@@ -135,15 +135,46 @@ def test_a_goal_contact_near_the_charts_pole(name):
     assert "direct" not in plan.stats and plan.stats["rolled_length"] < 2.0
 
 
+@pytest.fixture(scope="module")
+def blocked():
+    """A ball whose straight way to the goal is blocked by a box: the global planner is needed."""
+    ball = Sphere(0.1)
+    world = World(ball, [Box((0.3, 0.0, 0.25), (0.1, 0.3, 0.5), 0.0)], PlaneBounds((-0.5, 1.0), (-0.7, 0.7)))
+    return ball, world, resting(ball, [0, 0, 0, 1], [0.0, 0.0]), resting(ball, QUARTER_TURN, [0.6, 0.0])
+
+
 @pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar"])
-def test_global_planners_by_name(name, corridor):
-    spheroid, world = corridor
-    setup = RollingSetup(spheroid, world)
-    setup.set_start_and_goal(resting(spheroid, [0, 0, 0, 1], [0.0, 0.0]), resting(spheroid, [0, 0, 0, 1], [0.1, 0.0]))
-    setup.set_planner(name, neighbourhood=0.16, global_time=0.3)
+def test_global_planners_by_name(name, blocked):
+    ball, world, start, goal = blocked
+    setup = RollingSetup(ball, world)
+    setup.set_start_and_goal(start, goal)
+    setup.set_planner(name, direct=False)
     plan = setup.solve(time=30.0, seed=4)
-    assert plan.stats["global_planner"] == name
+    assert plan.stats["global_planner"] == plan.stats["global_planner_used"] == name
     check(plan, world)
+
+
+def test_the_global_planner_runs_only_where_the_straight_segment_is_blocked(blocked):
+    ball, world, start, goal = blocked
+    free = World(ball, [], world.bounds)
+    setup = RollingSetup(ball, free)
+    setup.set_start_and_goal(start, goal)
+    setup.set_planner("RRTstar", direct=False)
+    plan = setup.solve(time=30.0, seed=4)
+    check(plan, free)
+    assert plan.stats["global_planner_used"] == "straight segment"
+    setup.set_planner("RRTstar")
+    plan = setup.solve(time=30.0, seed=4)
+    check(plan, free)
+    assert plan.stats["global_planner_used"] == "none" and plan.stats["direct"]["found"]
+    assert plan.stats["global_time"] == 0.0
+    # Without a global time RRT* stops at its first exact γ: well inside its limit.
+    setup = RollingSetup(ball, world)
+    setup.set_start_and_goal(start, goal)
+    setup.set_planner("RRTstar", direct=False)
+    plan = setup.solve(time=30.0, seed=4)
+    check(plan, world)
+    assert plan.stats["global_planner_used"] == "RRTstar" and plan.stats["global_time"] < 1.0
 
 
 def test_unknown_global_planner_is_named():

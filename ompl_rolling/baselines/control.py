@@ -146,8 +146,8 @@ class RollingPropagator:
         self._wrap = [(float(lo), float(hi - lo)) if periodic else None
                       for lo, hi, periodic in zip(dom.lower, dom.upper, dom.periodic)]
         self._heading, self._length, self._curvature = np.zeros(1), np.zeros(1), np.zeros(1)
-        self._kernel = surface._kernels.develop
-        self._before = (surface._params, *dom.kernel_arrays)
+        self._kernel = _kernels.develop
+        self._before = (*surface._kernel_args, *dom.kernel_arrays)
         self._after = (DEFAULT_TOLERANCE, DEFAULT_TOLERANCE * surface.size * 1e-2, 0.05 * surface.size,
                        np.inf, False, MAX_STEPS)
 
@@ -189,7 +189,7 @@ class ControlValidityChecker(RollingValidityChecker):
 def fast_pose(surface, p: RollingState) -> tuple[np.ndarray, np.ndarray]:
     """``state_to_pose`` of one state (R = W(ψ) Fᵀ, t = x − R f(u)) from the compiled forms
     kernel, without the array checks that dominate its cost for a single state."""
-    point, frame = surface._kernels.forms(surface._params, np.reshape(p.u, (1, 2)))[:2]
+    point, frame = _kernels.forms_batch(*surface._kernel_args, np.reshape(p.u, (1, 2)))[:2]
     c, s = math.cos(p.psi), math.sin(p.psi)
     R = np.array([[c, -s, 0.0], [-s, -c, 0.0], [0.0, 0.0, -1.0]]) @ frame[0].T
     return R, np.array([p.x[0], p.x[1], 0.0]) - R @ point[0]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..trajectory import write_text_atomic
+from . import journal
 from .database import read_runs, write_database
 from .planners import check_planner_names, compared_planners
 from .report import summarize, write_report
@@ -35,14 +36,26 @@ class BenchmarkOutcome:
 
 
 def run_benchmark(specs, out: Path, *, jobs: int = 1, backend: str = "process", scheduler: str | None = None,
-                  progress=None, command: str = "") -> BenchmarkOutcome:
+                  progress=None, command: str = "", resume: bool = False) -> BenchmarkOutcome:
     """Do the runs and write ``out/runs.json``, ``out/benchmark.db`` (with ``out/logs/``)
-    and ``out/report.md`` with its plots. Interrupted (Ctrl-C), it writes what was done."""
+    and ``out/report.md`` with its plots. Interrupted (Ctrl-C), it writes what was done.
+
+    Every finished run is journaled in ``out`` as it arrives (:mod:`.journal`); with
+    ``resume`` the runs journaled there by an earlier call with the same ``specs`` (see
+    :func:`.journal.read_sweep`) are kept and only the others are done."""
     out = Path(out)
     started = time.perf_counter()
-    records, complete = [], True
+    if resume:
+        done = journal.finished(out, specs)
+    else:
+        journal.start(out, specs, command)
+        done = {}
+    index_of = {journal.run_key(s): i for i, s in enumerate(specs)}
+    records, complete = list(done.values()), True
     try:
-        for record in run_all(specs, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress):
+        todo = [s for i, s in enumerate(specs) if i not in done]
+        for record in run_all(todo, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress):
+            journal.add(out, index_of[journal.run_key(record)], record)
             records.append(record)
     except KeyboardInterrupt:
         complete = False

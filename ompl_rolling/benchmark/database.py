@@ -34,6 +34,9 @@ EXTRA_COLUMNS = {
     "rolling_corners": "INTEGER",
     "rolling_reference_length": "REAL",
     "rolling_lower_bound": "REAL",
+    "rolling_wall_time": "REAL",
+    "rolling_setup_time": "REAL",
+    "rolling_verify_time": "REAL",
 }
 
 
@@ -43,7 +46,8 @@ def _values(record) -> list:
     return [record.group, record.status, int(record.verified), int(record.exact_verified),
             finite(record.position_error), finite(record.orientation_error), record.planning_time,
             record.rolled_length, record.maneuvers, record.collision_checks, record.seed, record.reason,
-            record.corners, finite(record.reference_length), finite(record.lower_bound)]
+            record.corners, finite(record.reference_length), finite(record.lower_bound), finite(record.wall_time),
+            record.setup_time, record.verify_time]
 
 
 def write_database(records, destination: Path, log_folder: Path) -> Path:

@@ -37,7 +37,7 @@ def _rolling_planner(name: str, planner: dict | None = None, **steering):
         from ..planning.planner import RollingPlanner, default_global_time
         options = setup.options
         options = dataclasses.replace(options, steering=dataclasses.replace(options.steering, **steering),
-                                      global_time=options.global_time or default_global_time(time),
+                                      global_time_limit=default_global_time(time),
                                       sparse_solution_path=True, **(planner or {}))
         return RollingPlanner(setup.si, setup.rolling_space, setup.problem, options, name=name)
     return make

@@ -44,6 +44,7 @@ def summarize(records: list[dict]) -> list[dict]:
                               or (r["status"] == "exact" and not r["exact_verified"]) for r in runs),
             "median_time": _median([r["planning_time"] for r in runs]),
             "median_time_exact": _median([r["planning_time"] for r in exact]),
+            "median_wall_time": _median([r.get("wall_time") for r in runs]),
             "approx_position_error": _median([r["position_error"] for r in approximate]),
             "approx_orientation_error": _median([r["orientation_error"] for r in approximate]),
             "rolled_length": _median([r["rolled_length"] for r in exact]),
@@ -59,7 +60,7 @@ def summarize(records: list[dict]) -> list[dict]:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    head = ("| task | planner | exact | approx. | failed | median time (s) | median time, exact (s) "
+    head = ("| task | planner | exact | approx. | failed | median time (s) | median time, exact (s) | median wall (s) "
             "| approx.: median position error (m) | approx.: median orientation error (rad) "
             "| rolled length, exact (m) | lower bound (m) | efficiency | maneuvers | corners | collision checks |")
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
@@ -67,6 +68,7 @@ def markdown_table(rows: list[dict]) -> str:
         lines.append(
             f"| {r['task']} | {r['planner']} | {r['exact']}/{r['runs']} | {r['approximate']} | {r['failed']} "
             f"| {_fmt(r['median_time'], '.2f')} | {_fmt(r['median_time_exact'], '.2f')} "
+            f"| {_fmt(r['median_wall_time'], '.2f')} "
             f"| {_fmt(r['approx_position_error'])} | {_fmt(r['approx_orientation_error'])} "
             f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['lower_bound'], '.2f')} | {_fmt(r['efficiency'], '.2f')} "
             f"| {_fmt(r['maneuvers'], '.0f')} "
@@ -94,7 +96,8 @@ def write_report(records: list[dict], folder: Path, *, title: str, command: str,
             "(plane distance + smallest half-width of the body × rotation angle from start to goal): 1 is the "
             "reference of translating and turning one after the other (a plan that does both at once can score "
             "below 1). The **lower bound** max(plane distance, smallest radius of curvature × rotation angle) "
-            "is one no plan can beat: the body turns at most 1 / radius per metre rolled.", "",
+            "is one no plan can beat: the body turns at most 1 / radius per metre rolled. **Wall** is the "
+            "whole run in its worker: planning, and " + _rest_of_wall_time(records) + ".", "",
             markdown_table(rows), "",
             f"Motions that failed the verifier's rolling or collision checks: {unverified}.", ""]
     if errors:
@@ -102,6 +105,18 @@ def write_report(records: list[dict], folder: Path, *, title: str, command: str,
                                              for r in errors] + [""]
     text += [f"![{name}]({name})" for name in plots]
     return write_text_atomic("\n".join(text) + "\n", folder / "report.md")
+
+
+def _rest_of_wall_time(records: list[dict]) -> str:
+    """What a run's wall time holds besides planning, with the medians over the runs."""
+    def total(key):
+        return sum(v for r in records if (v := r.get(key)) is not None and math.isfinite(v))
+    walls = [r for r in records if r.get("wall_time") is not None and math.isfinite(r["wall_time"])]
+    setup, verify = total("setup_time"), total("verify_time")
+    rest = sum(r["wall_time"] - r["planning_time"] for r in walls) - setup - verify
+    return (f"over all {len(walls)} runs: {setup:.1f} s loading tasks and building their setups (the first run "
+            f"of a task in each worker), {verify:.1f} s verifying the motions, and {max(rest, 0.0):.1f} s in OMPL's "
+            "Benchmark bookkeeping and the handing over of results")
 
 
 def _plots(records: list[dict], folder: Path) -> list[str]:

@@ -14,6 +14,7 @@ import logging
 import math
 import re
 import tempfile
+import time
 import traceback
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -80,6 +81,11 @@ class RunRecord:
     reference_length: float = math.nan  # d + r θ (m), the efficiency's scale (see reference_lengths)
     lower_bound: float = math.nan  # max(d, r_c θ) (m): no plan of the task rolls less
     cost_history: list = field(default_factory=list)  # [(planning time s, rolled length m)], as it improved
+    # Wall-clock time of the whole run (s), and of the parts that are not planning: loading the
+    # task and building its setup (the first run of a task in a worker) and the verification.
+    wall_time: float = math.nan
+    setup_time: float = 0.0
+    verify_time: float = 0.0
 
 
 def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float | None) -> list[RunSpec]:
@@ -201,12 +207,18 @@ def _setup_for(path: str):
 
 def run_one(spec: RunSpec) -> RunRecord:
     """Do one run in this process (the worker function of every backend)."""
+    started = time.perf_counter()
     try:
-        return _run(spec)
+        record = _run(spec)
     except Exception as exc:  # one broken run must not end the benchmark: it is recorded
-        detail = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, "error", False, False,
-                         math.inf, math.inf, 0.0, 0.0, 0, 0, detail, [], "")
+        record = _error_record(spec, traceback.format_exception_only(type(exc), exc)[-1].strip())
+    record.wall_time = time.perf_counter() - started
+    return record
+
+
+def _error_record(spec: RunSpec, reason: str) -> RunRecord:
+    return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, "error", False, False,
+                     math.inf, math.inf, 0.0, 0.0, 0, 0, reason, [], "")
 
 
 def _run(spec: RunSpec) -> RunRecord:
@@ -215,7 +227,9 @@ def _run(spec: RunSpec) -> RunRecord:
     from ..planning.space import seed_ompl
     from .planners import compared_planners
 
+    started = time.perf_counter()
     task, setup, (reference, lower_bound) = _setup_for(spec.task)
+    setup_time = time.perf_counter() - started
     planner = compared_planners()[spec.planner](setup, spec.time)
     benchmark = ot.Benchmark(setup.simple_setup, spec.experiment)
     benchmark.addPlanner(planner)
@@ -241,10 +255,12 @@ def _run(spec: RunSpec) -> RunRecord:
                          errors["position"], errors["orientation"],
                          plan.stats["planning_time"] if plan else spec.time, 0.0, 0, 0,
                          plan.reason if plan else "no result", [], log_text, reference_length=reference,
-                         lower_bound=lower_bound)
+                         lower_bound=lower_bound, setup_time=setup_time)
+    started = time.perf_counter()
     R, t = plan.poses()
     history = [(float(h["time"]), float(h["rolled_length"])) for h in plan.stats.get("cost_history", [])]
     report = task.verify(R, t, plan.x)
+    verify_time = time.perf_counter() - started
     failures = [c.line() for c in report.checks if not c.passed and not c.name.startswith("goal_")]
     return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, plan.status,
                      not failures, plan.status == "exact" and report.ok,
@@ -252,7 +268,8 @@ def _run(spec: RunSpec) -> RunRecord:
                      float(plan.stats["planning_time"]), float(plan.stats["rolled_length"]),
                      int(plan.stats["maneuvers"]), int(plan.stats.get("collision_checks", 0)), plan.reason,
                      failures, with_cost_progress(log_text, history), corners=int(plan.stats.get("corners", 0)),
-                     reference_length=reference, lower_bound=lower_bound, cost_history=history)
+                     reference_length=reference, lower_bound=lower_bound, cost_history=history,
+                     setup_time=setup_time, verify_time=verify_time)
 
 
 def with_cost_progress(log_text: str, history) -> str:
@@ -305,6 +322,11 @@ def run_all(specs, *, jobs: int = 1, backend: str = "process", scheduler: str | 
         yield record
 
 
+#: How often the worker processes may die (killed, or a crash in native code) before the runs
+#: still to do are recorded as errors instead of being tried again in new workers.
+_WORKER_DEATHS = 3
+
+
 def _run_processes(specs, jobs):
     if jobs == 1:
         for spec in specs:
@@ -312,16 +334,29 @@ def _run_processes(specs, jobs):
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
 
-    # spawn: OMPL and numba hold threads and locks that a fork would copy half-way.
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(run_one, spec) for spec in specs]
-        try:
-            for future in as_completed(futures):
-                yield future.result()
-        finally:
-            for future in futures:
-                future.cancel()
+    todo = list(specs)
+    for death in range(_WORKER_DEATHS + 1):
+        # spawn: OMPL and numba hold threads and locks that a fork would copy half-way.
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = {pool.submit(run_one, spec): spec for spec in todo}
+            try:
+                for future in as_completed(futures):
+                    record = future.result()
+                    todo.remove(futures[future])
+                    yield record
+                return
+            except BrokenProcessPool:  # a worker died: the runs not finished go to new workers
+                for future, spec in futures.items():
+                    if spec in todo and future.done() and not future.cancelled() and future.exception() is None:
+                        todo.remove(spec)
+                        yield future.result()
+            finally:
+                for future in futures:
+                    future.cancel()
+    for spec in todo:
+        yield _error_record(spec, f"the worker process died {_WORKER_DEATHS + 1} times (killed, or a crash)")
 
 
 def _run_dask(specs, jobs, scheduler):

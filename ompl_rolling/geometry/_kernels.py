@@ -3,11 +3,19 @@ plane curves onto the surface (the contact equations of rolling).
 
 Everything here is scalar numba code called once per point; the public, batched
 numpy API lives in :mod:`ompl_rolling.geometry.surface` and
-:mod:`ompl_rolling.geometry.geodesics`. A surface enters these kernels as a
-compiled *derivative function* ``derivs(params, u1, u2, D)`` that fills the
-(6, 3) block ``D`` with the chart derivatives, one row each:
+:mod:`ompl_rolling.geometry.geodesics`. A surface enters these kernels as three
+values ``(kind, chart, params)``: its kind (:data:`ELLIPSOID`, or :data:`CHART` for a
+user's chart, a compiled C function whose address is ``chart``) and a parameter
+array; :func:`surface_derivs` fills the (6, 3) block ``D`` with the chart
+derivatives, one row each:
 
     D[0] = f,  D[1] = f_u,  D[2] = f_v,  D[3] = f_uu,  D[4] = f_uv,  D[5] = f_vv
+
+Every kernel is compiled once per machine and cached on disk (``cache=True``), for
+every surface: nothing here depends on a particular surface at compile time (a compiled
+function passed as an argument would make numba specialise, and refuse to cache, each
+caller). numba checks a cached kernel against this file only, so everything a cached
+kernel calls lives in this file.
 
 Conventions are those of ``docs/method.md``: Gauss frame
 ``x_o = f_u/|f_u|``, ``y_o`` the unit part of ``f_v`` orthogonal to ``x_o``,
@@ -17,11 +25,18 @@ Conventions are those of ``docs/method.md``: Gauss frame
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import cfunc, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 # State vector of the development, in this order (one place for the layout).
 U1, U2, PSI, X1, X2 = 0, 1, 2, 3, 4
 STATE_SIZE = 5
+
+# Surface kinds.
+ELLIPSOID = 0  # params (a_i, a_j, a_k, i): the latitude/longitude chart, poles on axis i
+CHART = 1      # chart: address of a compiled ``point(u1, u2, out)``; params (h1, h2): its FD steps
 
 # Status codes returned by ``develop``.
 OK = 0
@@ -150,6 +165,113 @@ def contact_rates(D, psi, alpha, rate):
     return True
 
 
+# -- chart derivatives of each kind of surface -------------------------------------------
+
+@njit(cache=True)
+def ellipsoid_derivs(p, u1, u2, D):
+    # Latitude/longitude chart whose poles are the ends of the longest axis i:
+    # f = (A cos u1, B sin u1 cos u2, C sin u1 sin u2) on axes (i, j, k), cyclic.
+    A, B, C = p[0], p[1], p[2]
+    i = int(p[3])
+    j = (i + 1) % 3
+    k = (i + 2) % 3
+    s1, c1 = math.sin(u1), math.cos(u1)
+    s2, c2 = math.sin(u2), math.cos(u2)
+    D[0, i] = A * c1
+    D[0, j] = B * s1 * c2
+    D[0, k] = C * s1 * s2
+    D[1, i] = -A * s1
+    D[1, j] = B * c1 * c2
+    D[1, k] = C * c1 * s2
+    D[2, i] = 0.0
+    D[2, j] = -B * s1 * s2
+    D[2, k] = C * s1 * c2
+    for r in range(3):
+        D[3, r] = -D[0, r]
+    D[4, i] = 0.0
+    D[4, j] = -B * c1 * s2
+    D[4, k] = C * c1 * c2
+    D[5, i] = 0.0
+    D[5, j] = -B * s1 * c2
+    D[5, k] = -C * s1 * s2
+
+
+#: C signature of a user's chart as the kernels call it: ``point(u1, u2, out)`` writes f(u) to out[0:3].
+CHART_SIGNATURE = types.void(types.float64, types.float64, types.CPointer(types.float64))
+
+
+def chart_point_function(chart):
+    """The C function (a numba ``cfunc``) of a compiled ``chart(u1, u2) -> (x, y, z)``, whose
+    ``address`` the kernels take. Keep it alive while its address is in use."""
+
+    @cfunc(CHART_SIGNATURE)
+    def point(u1, u2, out):
+        f = chart(u1, u2)
+        out[0] = f[0]
+        out[1] = f[1]
+        out[2] = f[2]
+
+    return point
+
+
+@intrinsic
+def _call_chart(typingctx, address, u1, u2, out):
+    """Call the chart function at ``address`` (an integer) with ``out`` (3,) as its output."""
+    sig = types.void(types.int64, types.float64, types.float64, out)
+
+    def codegen(context, builder, signature, args):
+        fn_address, a, b, array = args
+        double = ir.DoubleType()
+        fn_type = ir.FunctionType(ir.VoidType(), [double, double, double.as_pointer()])
+        fn = builder.inttoptr(fn_address, fn_type.as_pointer())
+        data = cgutils.create_struct_proxy(signature.args[3])(context, builder, value=array).data
+        builder.call(fn, [a, b, data])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def chart_derivs(address, p, u1, u2, D):
+    """Derivatives of a user's chart by fourth-order central differences, steps p = (h1, h2).
+
+    Truncation falls as h⁴ and round-off in the second derivatives grows as ε/h²:
+    steps near 1e-3 of the coordinate range balance them at about 1e-10 relative.
+    """
+    h1, h2 = p[0], p[1]
+    f = np.empty((9, 3))  # f0, f(u1 ± h1), f(u1 ± 2h1), f(u2 ± h2), f(u2 ± 2h2)
+    steps = ((0.0, 0.0), (h1, 0.0), (-h1, 0.0), (2 * h1, 0.0), (-2 * h1, 0.0),
+             (0.0, h2), (0.0, -h2), (0.0, 2 * h2), (0.0, -2 * h2))
+    for n in range(9):
+        _call_chart(address, u1 + steps[n][0], u2 + steps[n][1], f[n])
+    for r in range(3):
+        D[0, r] = f[0, r]
+        D[1, r] = (8.0 * (f[1, r] - f[2, r]) - (f[3, r] - f[4, r])) / (12.0 * h1)
+        D[2, r] = (8.0 * (f[5, r] - f[6, r]) - (f[7, r] - f[8, r])) / (12.0 * h2)
+        D[3, r] = (16.0 * (f[1, r] + f[2, r]) - (f[3, r] + f[4, r]) - 30.0 * f[0, r]) / (12.0 * h1 * h1)
+        D[5, r] = (16.0 * (f[5, r] + f[6, r]) - (f[7, r] + f[8, r]) - 30.0 * f[0, r]) / (12.0 * h2 * h2)
+        D[4, r] = 0.0
+    # Mixed derivative: the 4th-order stencil applied in u2 to the u1-derivative.
+    weights = (-1.0, 8.0, -8.0, 1.0)
+    offsets = (2.0, 1.0, -1.0, -2.0)
+    g = f[0]
+    for a in range(4):
+        for b in range(4):
+            _call_chart(address, u1 - offsets[a] * h1, u2 - offsets[b] * h2, g)
+            w = weights[a] * weights[b] / (144.0 * h1 * h2)
+            for r in range(3):
+                D[4, r] += w * g[r]
+
+
+@njit(cache=True)
+def surface_derivs(kind, chart, params, u1, u2, D):
+    """Fill D (6, 3) with the chart derivatives of a surface of ``kind`` at (u1, u2)."""
+    if kind == ELLIPSOID:
+        ellipsoid_derivs(params, u1, u2, D)
+    else:
+        chart_derivs(chart, params, u1, u2, D)
+
+
 # Dormand–Prince 5(4) tableau (FSAL). Rows of A, nodes C, 5th-order weights B
 # (= the last row of A) and the difference E between the 5th- and 4th-order weights.
 _C = np.array([0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0])
@@ -167,14 +289,14 @@ _E = _B - np.array([5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0,
                     -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0])
 
 
-@njit
-def _rates(derivs, params, y, alpha, D, rate):
-    derivs(params, y[U1], y[U2], D)
+@njit(cache=True)
+def _rates(kind, chart, params, y, alpha, D, rate):
+    surface_derivs(kind, chart, params, y[U1], y[U2], D)
     return contact_rates(D, y[PSI], alpha, rate)
 
 
-@njit
-def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curvatures,
+@njit(cache=True)
+def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, curvatures,
             rtol, atol, h_init, max_step, record, max_steps):
     """Roll along a plane path of arcs (heading at start, length, curvature).
 
@@ -214,7 +336,7 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
         a0 = headings[seg]
         kap = curvatures[seg]
         sigma = 0.0
-        if not _rates(derivs, params, y, a0, D, k_stage[0]):
+        if not _rates(kind, chart, params, y, a0, D, k_stage[0]):
             return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total
         while sigma < length:
             if steps >= max_steps:
@@ -231,7 +353,7 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
                     for j in range(st):
                         acc += _A[st, j] * k_stage[j, c]
                     y_stage[c] = y[c] + h_try * acc
-                ok = _rates(derivs, params, y_stage, a0 + kap * (sigma + _C[st] * h_try), D, k_stage[st])
+                ok = _rates(kind, chart, params, y_stage, a0 + kap * (sigma + _C[st] * h_try), D, k_stage[st])
                 if not ok:
                     break
             if ok:
@@ -280,8 +402,8 @@ def develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curva
     return OK, y, samples[:n], seg_rows, s_total
 
 
-@njit
-def forms_batch(derivs, params, U):
+@njit(cache=True)
+def forms_batch(kind, chart, params, U):
     """Points, frames, forms, Gaussian curvature and Christoffel symbols at U (N, 2)."""
     N = U.shape[0]
     P = np.empty((N, 3))
@@ -293,24 +415,24 @@ def forms_batch(derivs, params, U):
     KG = np.empty(N)
     D = np.empty((6, 3))
     for i in range(N):
-        derivs(params, U[i, 0], U[i, 1], D)
+        surface_derivs(kind, chart, params, U[i, 0], U[i, 1], D)
         P[i] = D[0]
         KG[i] = forms_at(D, F[i], M[i], K[i], T[i], G[i])
     return P, F, M, K, T, KG, G
 
 
-@njit
-def derivatives_batch(derivs, params, U):
+@njit(cache=True)
+def derivatives_batch(kind, chart, params, U):
     """Chart derivative blocks (N, 6, 3) at U (N, 2)."""
     N = U.shape[0]
     out = np.empty((N, 6, 3))
     for i in range(N):
-        derivs(params, U[i, 0], U[i, 1], out[i])
+        surface_derivs(kind, chart, params, U[i, 0], U[i, 1], out[i])
     return out
 
 
-@njit
-def _geodesic_end(derivs, params, lower, upper, periodic, u0, v, rtol, atol, h_init, out):
+@njit(cache=True)
+def _geodesic_end(kind, chart, params, lower, upper, periodic, u0, v, rtol, atol, h_init, out):
     """End point (out[0:2]) and ψ (out[2]) of the geodesic from u0 with Gauss-frame
     initial vector v (its length is the geodesic's). Returns a status code."""
     length = math.hypot(v[0], v[1])
@@ -319,14 +441,14 @@ def _geodesic_end(derivs, params, lower, upper, periodic, u0, v, rtol, atol, h_i
         out[0], out[1], out[2] = u0[0], u0[1], 0.0
         return OK
     # ψ0 = 0, so the plane heading is α = -β for the body direction β (β = -α - ψ).
-    status, y, _, _, _ = develop(derivs, params, lower, upper, periodic, y0,
+    status, y, _, _, _ = develop(kind, chart, params, lower, upper, periodic, y0,
                               np.array([-math.atan2(v[1], v[0])]), np.array([length]), np.zeros(1),
                               rtol, atol, h_init, np.inf, False, 2_000_000)
     out[0], out[1], out[2] = y[U1], y[U2], y[PSI]
     return status
 
 
-@njit
+@njit(cache=True)
 def _chart_residual(lower, upper, periodic, target, end, r):
     for c in range(2):
         d = target[c] - end[c]
@@ -336,8 +458,8 @@ def _chart_residual(lower, upper, periodic, target, end, r):
         r[c] = d
 
 
-@njit
-def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init,
+@njit(cache=True)
+def shoot(kind, chart, params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init,
           tolerance, max_iter):
     """Logarithm map by Newton shooting on the Gauss-frame initial vector v.
 
@@ -353,7 +475,7 @@ def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol
     Km = np.empty((2, 2))
     Tm = np.empty(2)
     Gm = np.empty((2, 2, 2))
-    derivs(params, target[0], target[1], D)
+    surface_derivs(kind, chart, params, target[0], target[1], D)
     forms_at(D, Fm, Mm, Km, Tm, Gm)
     v = v_init.copy()
     end = np.empty(3)
@@ -361,7 +483,7 @@ def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol
     r = np.empty(2)
     r_trial = np.empty(2)
     col = np.empty(2)
-    status = _geodesic_end(derivs, params, lower, upper, periodic, u0, v, rtol, atol, h_init, end)
+    status = _geodesic_end(kind, chart, params, lower, upper, periodic, u0, v, rtol, atol, h_init, end)
     if status != OK:
         return status, v, np.inf, 0
     _chart_residual(lower, upper, periodic, target, end, r)
@@ -375,7 +497,7 @@ def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol
         for c in range(2):
             vp[0], vp[1] = v[0], v[1]
             vp[c] += step
-            status = _geodesic_end(derivs, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
+            status = _geodesic_end(kind, chart, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
             if status != OK:
                 return status, v, norm, it
             _chart_residual(lower, upper, periodic, trial_end, end, col)
@@ -392,7 +514,7 @@ def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol
         for _ in range(12):
             vp[0] = v[0] + lam * d0
             vp[1] = v[1] + lam * d1
-            status = _geodesic_end(derivs, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
+            status = _geodesic_end(kind, chart, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
             if status == OK:
                 _chart_residual(lower, upper, periodic, target, trial_end, r_trial)
                 trial = math.hypot(Mm[0, 0] * r_trial[0] + Mm[0, 1] * r_trial[1], Mm[1, 1] * r_trial[1])
@@ -407,47 +529,3 @@ def shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol
         if not improved:
             return NOT_CONVERGED, v, norm, it
     return (OK if norm <= tolerance else NOT_CONVERGED), v, norm, max_iter
-
-
-class SurfaceKernels:
-    """The kernels above specialised to one derivative function.
-
-    Passing a compiled function as an argument costs numba a type lookup of tens of
-    microseconds on every call from Python, more than a short geodesic takes; these
-    wrappers capture it as a compile-time constant instead.
-    """
-
-    def __init__(self, derivs):
-        @njit
-        def develop_(params, lower, upper, periodic, y0, headings, lengths, curvatures,
-                     rtol, atol, h_init, max_step, record, max_steps):
-            return develop(derivs, params, lower, upper, periodic, y0, headings, lengths, curvatures,
-                           rtol, atol, h_init, max_step, record, max_steps)
-
-        @njit
-        def shoot_(params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init, tolerance, max_iter):
-            return shoot(derivs, params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init,
-                         tolerance, max_iter)
-
-        @njit
-        def forms_(params, U):
-            return forms_batch(derivs, params, U)
-
-        @njit
-        def derivatives_(params, U):
-            return derivatives_batch(derivs, params, U)
-
-        self.develop = develop_
-        self.shoot = shoot_
-        self.forms = forms_
-        self.derivatives = derivatives_
-
-
-_SPECIALISED: dict = {}
-
-
-def kernels_for(derivs) -> SurfaceKernels:
-    """The (shared) specialised kernels of a derivative function."""
-    if derivs not in _SPECIALISED:
-        _SPECIALISED[derivs] = SurfaceKernels(derivs)
-    return _SPECIALISED[derivs]

@@ -135,8 +135,8 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
 
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
     lower, upper, periodic = dom.kernel_arrays
-    status, y_end, samples, rows, s_reached = surface._kernels.develop(
-        surface._params, lower, upper, periodic, y0, headings, lengths, curvatures,
+    status, y_end, samples, rows, s_reached = _kernels.develop(
+        *surface._kernel_args, lower, upper, periodic, y0, headings, lengths, curvatures,
         tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
         float(max_step) if record else np.inf, record, MAX_STEPS)
     if status != _kernels.OK:

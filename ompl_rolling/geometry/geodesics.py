@@ -122,7 +122,7 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
 def _shoot(surface: Surface, u_from, u_to, tolerance: float, max_iterations: int):
     """(status, Gauss-frame initial vector, miss, iterations) of Newton shooting."""
     v_init = surface.forms(u_from).metric @ surface.domain.difference(u_to, u_from)
-    return surface._kernels.shoot(surface._params, *surface.domain.kernel_arrays, u_from, u_to,
+    return _kernels.shoot(*surface._kernel_args, *surface.domain.kernel_arrays, u_from, u_to,
                           v_init, DEFAULT_TOLERANCE, DEFAULT_TOLERANCE * surface.size * 1e-2,
                           0.05 * surface.size, tolerance, max_iterations)
 

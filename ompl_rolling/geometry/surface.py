@@ -108,25 +108,19 @@ class SurfaceForms:
 
 
 class Surface:
-    """Base class: a chart given by a compiled derivative function.
+    """Base class: a chart, as the compiled kernels know it.
 
     Subclasses set ``domain`` (:class:`ChartDomain`), ``size`` (a characteristic
     length: the largest distance of a surface point from the body origin, metres),
-    ``max_curvature`` (the largest principal curvature, 1/metres), ``_derivs`` (a
-    numba function ``derivs(params, u1, u2, D)`` filling the (6, 3)
-    block of ``f, f_u, f_v, f_uu, f_uv, f_vv``) and ``_params`` (float64 array).
-    The body origin must be inside the surface.
+    ``max_curvature`` (the largest principal curvature, 1/metres) and ``_kernel_args``,
+    the surface as every kernel of :mod:`._kernels` takes it: ``(kind, chart address,
+    params)``. The body origin must be inside the surface.
     """
 
     domain: ChartDomain
     size: float
     max_curvature: float  # largest principal curvature, 1/metres
-    _derivs = None
-    _params: np.ndarray
-
-    @property
-    def _kernels(self) -> _kernels.SurfaceKernels:
-        return _kernels.kernels_for(self._derivs)
+    _kernel_args: tuple[int, int, np.ndarray]
 
     # -- point-wise geometry -------------------------------------------------
     def derivatives(self, u) -> np.ndarray:
@@ -135,7 +129,7 @@ class Surface:
         Not checked against the domain (finite differences step a little outside it);
         :meth:`forms` is."""
         u, shape = _flatten_points(u)
-        return self._kernels.derivatives(self._params, u).reshape(shape + (6, 3))
+        return _kernels.derivatives_batch(*self._kernel_args, u).reshape(shape + (6, 3))
 
     def forms(self, u) -> SurfaceForms:
         """Frame, forms, curvature and Christoffel symbols at u (..., 2).
@@ -145,7 +139,7 @@ class Surface:
         u, shape = _flatten_points(u)
         if not np.all(self.domain.contains(u)):
             self.check_in_domain(u)
-        P, F, M, K, T, KG, G = self._kernels.forms(self._params, u)
+        P, F, M, K, T, KG, G = _kernels.forms_batch(*self._kernel_args, u)
         if not np.all(np.isfinite(KG)):
             bad = u[~np.isfinite(KG)][:3]
             raise NumericalFailure(f"{self!r}: singular or non-finite chart derivatives at u = "
@@ -236,35 +230,6 @@ def _flatten_points(u):
 # Ellipsoid and sphere
 # ---------------------------------------------------------------------------
 
-@njit(cache=True)
-def _ellipsoid_derivs(p, u1, u2, D):
-    # Latitude/longitude chart whose poles are the ends of the longest axis i:
-    # f = (A cos u1, B sin u1 cos u2, C sin u1 sin u2) on axes (i, j, k), cyclic.
-    A, B, C = p[0], p[1], p[2]
-    i = int(p[3])
-    j = (i + 1) % 3
-    k = (i + 2) % 3
-    s1, c1 = math.sin(u1), math.cos(u1)
-    s2, c2 = math.sin(u2), math.cos(u2)
-    D[0, i] = A * c1
-    D[0, j] = B * s1 * c2
-    D[0, k] = C * s1 * s2
-    D[1, i] = -A * s1
-    D[1, j] = B * c1 * c2
-    D[1, k] = C * c1 * s2
-    D[2, i] = 0.0
-    D[2, j] = -B * s1 * s2
-    D[2, k] = C * s1 * c2
-    for r in range(3):
-        D[3, r] = -D[0, r]
-    D[4, i] = 0.0
-    D[4, j] = -B * c1 * s2
-    D[4, k] = C * c1 * c2
-    D[5, i] = 0.0
-    D[5, j] = -B * s1 * c2
-    D[5, k] = -C * s1 * s2
-
-
 class Ellipsoid(Surface):
     """Ellipsoid ``x²/a² + y²/b² + z²/c² = 1`` (a general triaxial one).
 
@@ -292,8 +257,7 @@ class Ellipsoid(Surface):
         self.polar_axis = int(np.argmax(axes))
         i = self.polar_axis
         j, k = (i + 1) % 3, (i + 2) % 3
-        self._params = np.array([axes[i], axes[j], axes[k], float(i)])
-        self._derivs = _ellipsoid_derivs
+        self._kernel_args = (_kernels.ELLIPSOID, 0, np.array([axes[i], axes[j], axes[k], float(i)]))
         self.size = float(axes.max())
         self.max_curvature = float(axes.max() / axes.min() ** 2)  # at the ends of the longest axis
         self.domain = ChartDomain((pole_margin, -math.pi), (math.pi - pole_margin, math.pi), (False, True))
@@ -348,44 +312,6 @@ class Sphere(Ellipsoid):
 # A surface given by its chart alone
 # ---------------------------------------------------------------------------
 
-def _make_fd_derivs(chart, h1: float, h2: float):
-    """Derivative function of a compiled chart by fourth-order central differences.
-
-    Truncation falls as h⁴ and round-off in the second derivatives grows as ε/h²:
-    steps near 1e-3 of the coordinate range balance them at about 1e-10 relative.
-    """
-
-    @njit
-    def derivs(p, u1, u2, D):
-        f0 = chart(u1, u2)
-        fp1 = chart(u1 + h1, u2)
-        fm1 = chart(u1 - h1, u2)
-        fp2 = chart(u1 + 2 * h1, u2)
-        fm2 = chart(u1 - 2 * h1, u2)
-        gp1 = chart(u1, u2 + h2)
-        gm1 = chart(u1, u2 - h2)
-        gp2 = chart(u1, u2 + 2 * h2)
-        gm2 = chart(u1, u2 - 2 * h2)
-        for r in range(3):
-            D[0, r] = f0[r]
-            D[1, r] = (8.0 * (fp1[r] - fm1[r]) - (fp2[r] - fm2[r])) / (12.0 * h1)
-            D[2, r] = (8.0 * (gp1[r] - gm1[r]) - (gp2[r] - gm2[r])) / (12.0 * h2)
-            D[3, r] = (16.0 * (fp1[r] + fm1[r]) - (fp2[r] + fm2[r]) - 30.0 * f0[r]) / (12.0 * h1 * h1)
-            D[5, r] = (16.0 * (gp1[r] + gm1[r]) - (gp2[r] + gm2[r]) - 30.0 * f0[r]) / (12.0 * h2 * h2)
-            D[4, r] = 0.0
-        # Mixed derivative: the 4th-order stencil applied in u2 to the u1-derivative.
-        weights = (-1.0, 8.0, -8.0, 1.0)
-        offsets = (2.0, 1.0, -1.0, -2.0)
-        for a in range(4):
-            for b in range(4):
-                fv = chart(u1 - offsets[a] * h1, u2 - offsets[b] * h2)
-                w = weights[a] * weights[b] / (144.0 * h1 * h2)
-                for r in range(3):
-                    D[4, r] += w * fv[r]
-
-    return derivs
-
-
 class ParametricSurface(Surface):
     """A user-defined surface given by its chart alone.
 
@@ -416,9 +342,9 @@ class ParametricSurface(Surface):
         h1, h2 = (float(h) for h in fd_steps)
         self.name = name
         self.domain = domain
-        self._params = np.zeros(1)
-        self._derivs = _make_fd_derivs(compiled, h1, h2)
         try:
+            self._point_function = _kernels.chart_point_function(compiled)  # kept: the kernels call its address
+            self._kernel_args = (_kernels.CHART, self._point_function.address, np.array([h1, h2]))
             grid = self._guess_grid(24)
             points = self.point(grid)
         except numba.core.errors.TypingError as exc:

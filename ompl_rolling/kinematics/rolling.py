@@ -137,7 +137,7 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     rate = np.empty(_kernels.STATE_SIZE)
 
     def rhs(s, y):
-        surface._derivs(surface._params, y[0], y[1], D)
+        _kernels.surface_derivs(*surface._kernel_args, y[0], y[1], D)
         if not _kernels.contact_rates(D, y[2], float(heading(s)), rate):
             raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, y.copy(), s)
         return rate.copy()

@@ -289,17 +289,23 @@ class _Evaluator:
         return self._jacobian(self.constraints, z)
 
     # -- reaching the equations ----------------------------------------------------------
-    def levenberg_marquardt(self, z, iterations: int = 30) -> np.ndarray:
+    def levenberg_marquardt(self, z, iterations: int = 30, stall: int = 8) -> np.ndarray:
         """A point near z on F(z) = goal, by Levenberg–Marquardt with minimum-norm steps
-        (the constraints ignored); z itself, or where it stalled, otherwise."""
+        (the constraints ignored); z itself, or where it stalled, otherwise. It gives up
+        when ``stall`` iterations have not halved the residual: most initial paths that
+        end far off do not get there, and the next one is cheaper."""
         lo = np.array([-np.inf if b[0] is None else b[0] for b in self.spline.bounds])
         hi = np.array([np.inf if b[1] is None else b[1] for b in self.spline.bounds])
         z = np.array(z, dtype=float)
+        if self._roll(z) is None:  # left the chart: no residual to reduce
+            return z
         r = self.residual(z)
         damping = 1e-3
+        norms = []
         for _ in range(iterations):
             norm = float(np.linalg.norm(r))
-            if norm <= 1e-9:
+            norms.append(norm)
+            if norm <= 1e-9 or (len(norms) > stall and norm > 0.5 * norms[-1 - stall]):
                 break
             J = self.residual_jacobian(z)
             for _attempt in range(8):
@@ -310,7 +316,8 @@ class _Evaluator:
                 except np.linalg.LinAlgError:
                     return z
                 r_trial = self.residual(trial)
-                if float(np.linalg.norm(r_trial)) < norm:
+                # (A path that leaves the chart has a stand-in residual: never an improvement.)
+                if self._roll(trial) is not None and float(np.linalg.norm(r_trial)) < norm:
                     z, r = trial, r_trial
                     damping = max(damping / 3, 1e-9)
                     break

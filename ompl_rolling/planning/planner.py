@@ -71,8 +71,8 @@ def make_global_planner(name: str, si):
 
 
 def default_global_time(time_limit: float) -> float:
-    """Seconds for each global planning when not set: a fifth of the solve's time limit, at
-    most 10 s (anytime planners such as RRT* use all of it)."""
+    """The limit of each global planning when its time is not set: a fifth of the solve's
+    time limit, at most 10 s."""
     return min(10.0, 0.2 * time_limit)
 
 
@@ -109,16 +109,22 @@ class RollingPlannerOptions:
 
     Attributes
     ----------
-    global_planner : OMPL geometric planner for γ (see :func:`available_global_planners`).
-    global_time : seconds given to each global planning (anytime planners use all of it);
-        None: a fifth of the time of the solve, at most 10 s.
+    global_planner : OMPL geometric planner for γ (see :func:`available_global_planners`),
+        used only when the straight segment from the start to the goal in M is blocked.
+    global_time : seconds given to each global planning, which an anytime planner (RRT*,
+        PRM*, BIT*, ...) spends improving γ. None (the default): every planner stops at its
+        first exact γ (OMPL's objective, path length in M, with an infinite cost threshold),
+        within ``global_time_limit``.
+    global_time_limit : the limit of a global planning when ``global_time`` is None
+        (:class:`~.setup.RollingSetup` sets :func:`default_global_time` of the solve's time).
     steering : the local steering's options (neighbourhood, mode, quanta, reach).
     gamma_spacing : spacing (m, OMPL's weighted distance) of the states γ is cut into.
     max_replans : how often γ may be replanned from where the steering got stuck.
-    sparse_solution_path : give OMPL only the states at the segment ends as the solution path
-        (the dense motion stays in ``planner.result``). For ``ompl.tools.Benchmark``, which
-        checks every motion of a solution path with the holonomic validity checker and
-        computes its clearance state by state: minutes on 10⁵ samples, and meaningless here.
+    sparse_solution_path : give OMPL only the start and at most ``SPARSE_STATES`` segment ends
+        (evenly chosen, the last included) as the solution path (the dense motion stays in
+        ``planner.result``). For ``ompl.tools.Benchmark``, which checks every motion of a
+        solution path with the holonomic validity checker and computes its clearance state by
+        state: minutes on 10⁵ states, and meaningless here.
     direct : first look for a direct exact connection from the start to the goal
         (:func:`~ompl_rolling.optimize.shortest_connection`, within ``connection.max_rolls``);
         the global planner and the steering run only when none is found.
@@ -138,6 +144,7 @@ class RollingPlannerOptions:
 
     global_planner: str = "RRTstar"
     global_time: float | None = None
+    global_time_limit: float = 10.0
     steering: SteeringOptions = field(default_factory=lambda: SteeringOptions(neighbourhood=0.1))
     gamma_spacing: float = 0.01
     max_replans: int = 3
@@ -225,6 +232,7 @@ class RollingPlanner(PlanResultPlanner):
             return time.perf_counter() - started
 
         plans, reasons, direct = [], [], None
+        self._gamma_sources = []  # what gave each γ: "straight segment" or a planner's name
         stats = {"global_time": 0.0, "replans": 0, "rejected_local_plans": {"collision": 0, "bounds": 0, "numerical": 0},
                  "holonomic_path_exact": True}
         ompl_path = _OmplPath(self.si, self.rolling_space)  # built up as local plans are accepted
@@ -250,7 +258,9 @@ class RollingPlanner(PlanResultPlanner):
                 stats["optimization"] = {"stopped_by": "direct connection", "rolls": 0, "attempts": 0, "accepted": 0}
         if interrupts.poll():  # what stopped the planning was the interrupt
             reasons = ["interrupted" if r == "time limit" else r for r in reasons]
-        stats.update({"global_planner": opts.global_planner, "collision_checks": int(world.checks),
+        stats.update({"global_planner": opts.global_planner,
+                      "global_planner_used": ", ".join(dict.fromkeys(self._gamma_sources)) or "none",
+                      "collision_checks": int(world.checks),
                       "interrupted": interrupts.requested, "cost_history": history})
         self.result = assemble_plan(problem, start, plans, stats, reason="; ".join(r for r in reasons if r),
                                     planning_time=elapsed())
@@ -405,6 +415,10 @@ class RollingPlanner(PlanResultPlanner):
         the steering's loops. When the global planner finds no exact path with it, the margin
         is divided by 4, twice: a passage narrower than the tube can still be rolled along
         (see :mod:`.route`). The first approximate path is returned if none is exact."""
+        straight = self._straight_path(start, goal)
+        if straight is not None:
+            self._gamma_sources.append("straight segment")
+            return straight, True
         checker = self.si.getStateValidityChecker()
         margin = checker.clearance_margin
         stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
@@ -426,22 +440,39 @@ class RollingPlanner(PlanResultPlanner):
             checker.clearance_margin = margin
         return found
 
+    def _straight_path(self, start: RollingState, goal: RollingState) -> list | None:
+        """γ as the straight segment from start to goal in M, if OMPL's motion validator finds
+        it free (with the validity checker's clearance margin); else None."""
+        si = self.si
+        s, g = si.allocState(), si.allocState()
+        self.rolling_space.write(s, start)
+        self.rolling_space.write(g, goal)
+        if not (si.isValid(s) and si.isValid(g) and si.checkMotion(s, g)):
+            return None
+        return self._gamma_of(og.PathGeometric(si, s, g), start, goal, exact=True)
+
     def _global_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts",
                      planner: str | None = None):
         """One global planning of γ (see :meth:`_holonomic_path`)."""
-        si = self.si
-        inner = make_global_planner(planner or self.options.global_planner, si)
+        si, opts = self.si, self.options
+        name = planner or opts.global_planner
+        inner = make_global_planner(name, si)
+        self._gamma_sources.append(name)
         pdef = ob.ProblemDefinition(si)
         s, g = si.allocState(), si.allocState()
         self.rolling_space.write(s, start)
         self.rolling_space.write(g, goal)
         pdef.setStartAndGoalStates(s, g, 1e-9)
+        if opts.global_time is None:  # any exact γ will do: anytime planners stop at their first
+            objective = ob.PathLengthOptimizationObjective(si)
+            objective.setCostThreshold(ob.Cost(math.inf))
+            pdef.setOptimizationObjective(objective)
         inner.setProblemDefinition(pdef)
         inner.setup()
         # The solve's own limit (the remaining time) and Ctrl-C bound everything done in OMPL.
         stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
         inner_ptc = ob.plannerOrTerminationCondition(
-            stop, ob.timedPlannerTerminationCondition(self.options.global_time or 1.0))
+            stop, ob.timedPlannerTerminationCondition(opts.global_time or opts.global_time_limit))
         with interrupts.inside_ompl():
             inner.solve(inner_ptc)
         if stop() or not pdef.hasSolution():
@@ -450,6 +481,10 @@ class RollingPlanner(PlanResultPlanner):
         path = og.PathGeometric(pdef.getSolutionPath())  # a copy: the solution's states dangle later
         with interrupts.inside_ompl():
             og.PathSimplifier(si).simplify(path, stop)  # simplifyMax, unless time runs out
+        return self._gamma_of(path, start, goal, exact), exact
+
+    def _gamma_of(self, path, start: RollingState, goal: RollingState, exact: bool) -> list:
+        """The states of an OMPL path, cut ``gamma_spacing`` apart, from start to goal."""
         n = max(2, int(math.ceil(path.length() / self.options.gamma_spacing)) + 1)
         path.interpolate(n)
         gamma = [self.rolling_space.read(state) for state in path.getStates()]
@@ -459,13 +494,17 @@ class RollingPlanner(PlanResultPlanner):
             gamma[-1] = goal
         else:
             gamma.append(goal)
-        return gamma, exact
+        return gamma
 
     def _add_ompl_path(self, pdef, ompl_path: "_OmplPath | None" = None) -> None:
         """Add the plan to ``pdef`` as an OMPL path: ``ompl_path`` if it was built up with the
         plan, else converted now."""
         add_solution_path(pdef, self.si, self.rolling_space, self.result, self.problem.goal, self.getName(),
                           sparse=self.options.sparse_solution_path, prebuilt=ompl_path)
+
+
+#: The most states a sparse solution path has (see RollingPlannerOptions.sparse_solution_path).
+SPARSE_STATES = 1000
 
 
 def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: RollingState, name: str, *,
@@ -476,6 +515,8 @@ def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: Rolling
     path = prebuilt
     if sparse:
         keep = np.concatenate([[0], plan.segment_ends]) if len(plan.segments) else np.array([0])
+        if len(keep) > SPARSE_STATES:
+            keep = keep[np.unique(np.linspace(0, len(keep) - 1, SPARSE_STATES).round().astype(int))]
         path = _OmplPath(si, rolling_space)
         path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
     elif path is None or path.samples != len(plan.s):

@@ -25,7 +25,10 @@ class RollingPlan:
     s, u, x, psi : dense samples (arc length; chart point; plane contact; ψ).
     stats : planning time (s), rolled length (m), corners (where the plane contact stops and
         leaves in a new direction), maneuvers, predicted maneuvers, local plans, rejected local
-        plans, replans, collision checks, the direct search and the optimization, and
+        plans, replans, collision checks, the direct search and the optimization,
+        ``global_planner_used`` (what gave the holonomic paths: ``"straight segment"`` when the
+        straight one in M was free, the global planner's name, or ``"none"`` when no γ was
+        needed: a direct connection), ``global_time`` (s spent finding them), and
         ``cost_history``: ``{"time": s, "rolled_length": m}`` of every exact plan, in order.
         Wall-clock fields (they alone differ between runs of the same seed): ``planning_time``,
         ``global_time`` and every ``time``.

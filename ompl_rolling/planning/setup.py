@@ -163,13 +163,12 @@ class RollingSetup:
         seed_ompl(seed)
         self._time_and_seed = (float(time), int(seed))
         options = self.options
-        self.options = dataclasses.replace(self.options, progress=progress)
-        if self.options.global_time is None:
-            self.options = dataclasses.replace(self.options, global_time=default_global_time(time))
+        self.options = dataclasses.replace(self.options, progress=progress,
+                                           global_time_limit=default_global_time(time))
         try:
             self.planner = self.make_planner()
         finally:
-            self.options = options  # an unset global time is a fifth of each solve's own limit
+            self.options = options  # the limit of a global planning is a fifth of each solve's own
         self.simple_setup.setPlanner(self.planner)
         self.simple_setup.solve(time)
         return self.planner.result

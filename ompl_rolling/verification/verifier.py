@@ -24,7 +24,9 @@ Checks
     moving more than ``body.size / 25`` per step.
 ``obstacles``
     Every sample is collision free and every step is certified by clearance or
-    dense.
+    dense. A sample's distance is measured, or bounded below by a measured one
+    minus how far any body point has moved since, where that decides nothing
+    (see :func:`_clearances`).
 ``start_position``, ``start_orientation``, ``goal_position``, ``goal_orientation``
     Distances of the first / last sample from the requested start / goal.
 """
@@ -336,6 +338,48 @@ def slip_residuals(body: ConvexBody, R: np.ndarray, t: np.ndarray) -> tuple[np.n
     return residual, np.linalg.norm(dc[:, :2], axis=-1)
 
 
+def _clearances(obstacles, R, t, motion, dense) -> tuple[np.ndarray, int]:
+    """The body-obstacle distance at every sample where it decides the check, a lower bound of
+    it elsewhere, and how many samples were measured.
+
+    No body point moves more than the summed step motions ``|Δt| + θ·bounding radius``, so a
+    measured distance minus the motion since bounds the distance of the samples after it from
+    below; the next sample is measured where that bound would fall below half the measured
+    distance. Then the endpoints of every coarse step the bounds do not certify, and every
+    sample whose bound is below the smallest measured distance, are measured too: collisions,
+    certified steps and the minimum are exactly those of measuring every sample, at a few
+    measurements in a thousand on a long plan in open space.
+    """
+    n = R.shape[0]
+    d = np.empty(n)
+    measured = np.zeros(n, dtype=bool)
+
+    def measure(i: int) -> float:
+        value = float(obstacles.distance(R[i], t[i]))
+        if np.isnan(value) or value == -np.inf:  # +inf: nothing to hit (a world without obstacles)
+            raise VerificationInputError(f"obstacles.distance: invalid value {value!r} at sample {i}")
+        d[i], measured[i] = value, True
+        return value
+
+    moved = np.concatenate([[0.0], np.cumsum(motion)])
+    i = 0
+    while i < n:
+        value = measure(i)
+        end = i + 1 if value <= 0.0 else int(np.searchsorted(moved, moved[i] + 0.5 * value, side="right"))
+        d[i + 1:end] = value - (moved[i + 1:end] - moved[i])
+        i = max(end, i + 1)
+    while True:
+        weak = ~dense & ~(d[:-1] + d[1:] > motion)
+        needed = d < d[measured].min()
+        needed[:-1] |= weak
+        needed[1:] |= weak
+        needed &= ~measured
+        if not needed.any():
+            return d, int(measured.sum())
+        for i in np.flatnonzero(needed):
+            measure(int(i))
+
+
 def verify_trajectory(
     body: ConvexBody,
     R: np.ndarray,
@@ -502,15 +546,12 @@ def verify_trajectory(
 
     # obstacles: every sample free, every step certified by clearance or dense ----------
     if obstacles is not None:
-        d = np.empty(n)
-        for i in range(n):
-            d[i] = float(obstacles.distance(R[i], t[i]))
-            if np.isnan(d[i]) or d[i] == -np.inf:  # +inf: nothing to hit (a world without obstacles)
-                raise VerificationInputError(f"obstacles.distance: invalid value {float(d[i])!r} at sample {i}")
+        d, queried = _clearances(obstacles, R, t, motion, dense)
         certified = dense | (d[:-1] + d[1:] > motion)
         collide = np.flatnonzero(d <= 0.0)
         uncert = np.flatnonzero(~certified)
-        parts = [f"min body-obstacle distance (m) over {n} samples"]
+        parts = [f"min body-obstacle distance (m) over {n} samples ({queried} measured, the others bounded "
+                 "below by a measured one minus the motion since)"]
         if collide.size:
             parts.append(f"{collide.size} samples in collision, first {int(collide[0])}")
         if uncert.size:
