@@ -49,16 +49,17 @@ def surface(request):
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_concurrently(commands, cwd, timeout: float) -> list[tuple[int, str, str]]:
+def run_concurrently(commands, cwd, timeout: float, wait_for: int | None = None) -> list[tuple[int, str, str]]:
     """Run ``commands`` (argument lists) at once, with this checkout's package importable:
     (exit code, stdout, stderr) of each, in order. A child still running after ``timeout``
-    seconds is killed (and ``subprocess.TimeoutExpired`` raised)."""
+    seconds is killed (and ``subprocess.TimeoutExpired`` raised). With ``wait_for``, only the
+    first ``wait_for`` commands are waited for; the others (load beside them) are then killed."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     children = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd,
                                  env=env) for command in commands]
     results = []
     try:
-        for child in children:
+        for child in children[:wait_for]:
             stdout, stderr = child.communicate(timeout=timeout)
             results.append((child.returncode, stdout, stderr))
     finally:

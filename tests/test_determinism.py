@@ -117,3 +117,32 @@ def test_seed_0_plans_as_seed_1_every_time(tmp_path):
         assert plan.stats["collision_checks"] == zero.stats["collision_checks"]
         np.testing.assert_array_equal(plan.x, zero.x)
         np.testing.assert_array_equal(plan.psi, zero.psi)
+
+
+#: Keeps a core busy until killed: planning beside it runs at about half its speed.
+BUSY = "while True:\n    pass\n"
+
+#: A ball that must go round a wall (no direct connection asked for): the default global
+#: planner, RRT*, samples, and stops at its first exact γ within its work budget.
+AROUND_A_WALL = free_ball_task([0.6, 0.0], (0, 0, 0.4794255, 0.8775826), seed=3, obstacles=(
+    "{type: box, center: [0.3, 0.0, 0.25], size: [0.1, 0.6, 0.5]}")).replace(
+    "planner: {global: RRTConnect, time: 20.0, seed: 3}", "planner: {time: 60.0, seed: 3, direct: false}")
+
+
+def test_the_default_planner_gives_the_same_plan_under_load(tmp_path):
+    task = tmp_path / "task.yaml"
+    task.write_text(AROUND_A_WALL)
+    plan = [sys.executable, "-m", "ompl_rolling.cli", "plan", str(task), "--no-figure", "--json", "--out"]
+    [(code, stdout, stderr)] = run_concurrently([plan + [str(tmp_path / "idle.json")]], tmp_path, 300)
+    assert code == 0, stderr[-3000:]
+    results = run_concurrently([plan + [str(tmp_path / "loaded.json")]] + [[sys.executable, "-c", BUSY]] * 2,
+                               tmp_path, 300, wait_for=1)
+    code, stdout, stderr = results[0]
+    assert code == 0, stderr[-3000:]
+    idle, loaded = (json.loads((tmp_path / name).read_bytes()) for name in ("idle.json", "loaded.json"))
+    assert idle["status"] == "exact" and idle["stats"]["global_planner_used"] == "RRTstar"
+    [planning] = idle["stats"]["global_planning"]
+    assert planning["stopped_by"] == "first exact path" and planning["iterations"] > 10
+    assert without_timing_bytes((tmp_path / "idle.json").read_bytes())[0] == \
+        without_timing_bytes((tmp_path / "loaded.json").read_bytes())[0]
+    assert loaded["stats"]["planning_time"] > 0

@@ -91,7 +91,8 @@ def test_the_time_limit_stops_planning_within_its_margin(corridor):
 
 def test_the_global_planner_gets_no_more_than_the_remaining_time(pillars):
     task, setup = pillars
-    setup.set_planner("RRTstar", **SLOW, global_time=30.0)  # anytime: it would use all 30 s
+    setup.set_planner("RRTstar", **SLOW, global_optimize=True, global_iterations=10**9,
+                      global_time=30.0)  # anytime: it would use all 30 s
     try:
         started = time.perf_counter()
         plan = setup.solve(time=1.0, seed=1)
@@ -144,7 +145,7 @@ def test_ctrl_c_inside_a_threaded_global_planner(pillars):
     """PRM* solves in two threads: a KeyboardInterrupt raised in its validity checks would end
     in std::terminate (the process aborts); the first Ctrl-C must stop it cleanly."""
     task, setup = pillars
-    setup.set_planner("PRMstar", **SLOW, global_time=20.0)
+    setup.set_planner("PRMstar", **SLOW, global_optimize=True, global_iterations=10**9, global_time=20.0)
     try:
         plan, wall = solve_interrupted(setup)
     finally:

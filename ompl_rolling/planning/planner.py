@@ -42,6 +42,11 @@ from .steering import SteeringOptions, steer_along
 #: compound state spaces, the KPIECE family, which needs a projection, and FMT/BFMT, which found
 #: no path on the corridor with their default sample counts.
 GLOBAL_PLANNERS = ("RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar")
+#: Those that grow their roadmap in a second thread while the first looks for a path: their
+#: work cannot be counted the same way twice, so their budget is time (and their γ depends on
+#: the machine's speed); a Python termination condition polled from that thread also hung a
+#: Ctrl-C in an experiment.
+_THREADED_PLANNERS = ("PRM", "PRMstar")
 
 #: The route stage tries at most this many holonomic paths, while its rolls stay below the
 #: budget (a route that succeeds takes about 8 000 rolls; one that fails at once, none).
@@ -111,12 +116,17 @@ class RollingPlannerOptions:
     ----------
     global_planner : OMPL geometric planner for γ (see :func:`available_global_planners`),
         used only when the straight segment from the start to the goal in M is blocked.
-    global_time : seconds given to each global planning, which an anytime planner (RRT*,
-        PRM*, BIT*, ...) spends improving γ. None (the default): every planner stops at its
-        first exact γ (OMPL's objective, path length in M, with an infinite cost threshold),
-        within ``global_time_limit``.
-    global_time_limit : the limit of a global planning when ``global_time`` is None
-        (:class:`~.setup.RollingSetup` sets :func:`default_global_time` of the solve's time).
+    global_iterations : the work budget of each global planning: polls of its termination
+        condition (one per iteration of RRT-style planners), the same on any machine and
+        under any load. PRM and PRM* grow their roadmap in a thread of their own and are
+        bounded by the time limit alone (their γ depends on the machine's speed).
+    global_optimize : an anytime planner (RRT*, PRM*, ...) spends the whole budget improving
+        γ; False (the default): every planner stops at its first exact γ (OMPL's objective,
+        path length in M, with an infinite cost threshold).
+    global_time : the time limit of each global planning (a limit, not a budget: a planning
+        it stops is reported, ``stats["global_planning"]``); None: ``global_time_limit``.
+    global_time_limit : the limit when ``global_time`` is None (:class:`~.setup.RollingSetup`
+        sets :func:`default_global_time` of the solve's time).
     steering : the local steering's options (neighbourhood, mode, quanta, reach).
     gamma_spacing : spacing (m, OMPL's weighted distance) of the states γ is cut into.
     max_replans : how often γ may be replanned from where the steering got stuck.
@@ -143,6 +153,8 @@ class RollingPlannerOptions:
     """
 
     global_planner: str = "RRTstar"
+    global_iterations: int = 20_000
+    global_optimize: bool = False
     global_time: float | None = None
     global_time_limit: float = 10.0
     steering: SteeringOptions = field(default_factory=lambda: SteeringOptions(neighbourhood=0.1))
@@ -233,6 +245,7 @@ class RollingPlanner(PlanResultPlanner):
 
         plans, reasons, direct = [], [], None
         self._gamma_sources = []  # what gave each γ: "straight segment" or a planner's name
+        self._global_plannings = []  # each sampling planner's run: its work and what ended it
         stats = {"global_time": 0.0, "replans": 0, "rejected_local_plans": {"collision": 0, "bounds": 0, "numerical": 0},
                  "holonomic_path_exact": True}
         ompl_path = _OmplPath(self.si, self.rolling_space)  # built up as local plans are accepted
@@ -260,6 +273,7 @@ class RollingPlanner(PlanResultPlanner):
             reasons = ["interrupted" if r == "time limit" else r for r in reasons]
         stats.update({"global_planner": opts.global_planner,
                       "global_planner_used": ", ".join(dict.fromkeys(self._gamma_sources)) or "none",
+                      "global_planning": self._global_plannings,
                       "collision_checks": int(world.checks),
                       "interrupted": interrupts.requested, "cost_history": history})
         self.result = assemble_plan(problem, start, plans, stats, reason="; ".join(r for r in reasons if r),
@@ -327,9 +341,10 @@ class RollingPlanner(PlanResultPlanner):
                             or should_stop():
                         break
                     t0 = time.perf_counter()
-                    # Any free γ will do for another route: the first one RRTConnect finds (an
-                    # anytime planner would spend its whole budget improving it).
-                    retry, retry_exact = self._holonomic_path(current, problem.goal, ptc, interrupts, "RRTConnect")
+                    # Another γ than the straight segment (a route along it failed): the first
+                    # one RRTConnect finds.
+                    retry, retry_exact = self._holonomic_path(current, problem.goal, ptc, interrupts, "RRTConnect",
+                                                              try_straight=False)
                     global_time += time.perf_counter() - t0
                     if retry is None or not retry_exact:
                         break
@@ -406,16 +421,16 @@ class RollingPlanner(PlanResultPlanner):
 
     # -- the holonomic path γ ----------------------------------------------------------
     def _holonomic_path(self, start: RollingState, goal: RollingState, ptc, interrupts: "_Interrupts",
-                        planner: str | None = None):
+                        planner: str | None = None, try_straight: bool = True):
         """γ from start to goal as a list of states, and whether it reaches the goal (None if
         the global planner found nothing or the time is up). ``planner``: another global
-        planner than the options' for this γ.
+        planner than the options' for this γ; ``try_straight``: the straight segment first.
 
         γ keeps the validity checker's clearance margin from the obstacles, a free tube for
         the steering's loops. When the global planner finds no exact path with it, the margin
         is divided by 4, twice: a passage narrower than the tube can still be rolled along
         (see :mod:`.route`). The first approximate path is returned if none is exact."""
-        straight = self._straight_path(start, goal)
+        straight = self._straight_path(start, goal) if try_straight else None
         if straight is not None:
             self._gamma_sources.append("straight segment")
             return straight, True
@@ -463,21 +478,31 @@ class RollingPlanner(PlanResultPlanner):
         self.rolling_space.write(s, start)
         self.rolling_space.write(g, goal)
         pdef.setStartAndGoalStates(s, g, 1e-9)
-        if opts.global_time is None:  # any exact γ will do: anytime planners stop at their first
+        if not opts.global_optimize:  # any exact γ will do: anytime planners stop at their first
             objective = ob.PathLengthOptimizationObjective(si)
             objective.setCostThreshold(ob.Cost(math.inf))
             pdef.setOptimizationObjective(objective)
         inner.setProblemDefinition(pdef)
         inner.setup()
-        # The solve's own limit (the remaining time) and Ctrl-C bound everything done in OMPL.
+        # The solve's own limit (the remaining time) and Ctrl-C bound everything done in OMPL;
+        # the work budget comes first, so that every poll is counted.
         stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
-        inner_ptc = ob.plannerOrTerminationCondition(
-            stop, ob.timedPlannerTerminationCondition(opts.global_time or opts.global_time_limit))
+        budget = _PollBudget(math.inf if name in _THREADED_PLANNERS else opts.global_iterations)
+        time_limit = ob.timedPlannerTerminationCondition(opts.global_time or opts.global_time_limit)
+        inner_ptc = ob.plannerOrTerminationCondition(stop, time_limit)
+        if name not in _THREADED_PLANNERS:
+            inner_ptc = ob.plannerOrTerminationCondition(ob.PlannerTerminationCondition(budget), inner_ptc)
         with interrupts.inside_ompl():
             inner.solve(inner_ptc)
+        exact = bool(pdef.hasExactSolution())
+        stopped_by = ("iterations" if budget.spent else "time limit" if stop() or time_limit() else
+                      "first exact path" if exact and not opts.global_optimize else "planner")
+        counted = name not in _THREADED_PLANNERS
+        self._global_plannings.append({"planner": name, "iterations": budget.polls if counted else None,
+                                       "stopped_by": stopped_by,
+                                       "exact": exact})
         if stop() or not pdef.hasSolution():
             return None, False
-        exact = bool(pdef.hasExactSolution())
         path = og.PathGeometric(pdef.getSolutionPath())  # a copy: the solution's states dangle later
         with interrupts.inside_ompl():
             og.PathSimplifier(si).simplify(path, stop)  # simplifyMax, unless time runs out
@@ -525,6 +550,21 @@ def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: Rolling
     goal_state = si.allocState()
     rolling_space.write(goal_state, goal)
     pdef.addSolutionPath(path.path, plan.status != "exact", float(si.distance(path.state, goal_state)), name)
+
+
+class _PollBudget:
+    """A termination condition (for ``ob.PlannerTerminationCondition``) that counts its polls and
+    is met after ``polls_allowed`` of them: a global planner's budget in work, not seconds."""
+
+    def __init__(self, polls_allowed: int):
+        self.polls_allowed = polls_allowed
+        self.polls = 0
+        self.spent = False
+
+    def __call__(self) -> bool:
+        self.polls += 1
+        self.spent = self.polls > self.polls_allowed
+        return self.spent
 
 
 class _OmplPath:

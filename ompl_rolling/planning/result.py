@@ -28,7 +28,10 @@ class RollingPlan:
         plans, replans, collision checks, the direct search and the optimization,
         ``global_planner_used`` (what gave the holonomic paths: ``"straight segment"`` when the
         straight one in M was free, the global planner's name, or ``"none"`` when no γ was
-        needed: a direct connection), ``global_time`` (s spent finding them), and
+        needed: a direct connection), ``global_time`` (s spent finding them),
+        ``global_planning`` (each sampling planner's run: planner, iterations, exact, and
+        ``stopped_by``: ``"first exact path"``, ``"iterations"`` (its work budget),
+        ``"time limit"`` or ``"planner"`` (it returned by itself)), and
         ``cost_history``: ``{"time": s, "rolled_length": m}`` of every exact plan, in order.
         Wall-clock fields (they alone differ between runs of the same seed): ``planning_time``,
         ``global_time`` and every ``time``.

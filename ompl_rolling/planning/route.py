@@ -90,14 +90,15 @@ class _Route:
 
     def free_prefix(self, state: RollingState, pieces: np.ndarray) -> tuple[RolledPath | None, float]:
         """The longest collision-free, rollable beginning of ``pieces`` from ``state``: (its dense
-        roll, its length), cut ``margin`` before the first failure."""
+        roll, its length), cut ``margin`` before the first collision, a quarter of the body's
+        size before the contact leaves the chart."""
         length = float(np.sum(pieces[:, 1]))
         if length <= 0:
             return None, 0.0
         try:
             path = roll_path(self.surface, state, pieces, max_step=self.max_step)
-        except DevelopmentFailed as exc:
-            length = exc.s_reached - self.margin
+        except DevelopmentFailed as exc:  # the contact reached the chart's edge: a turn there needs no room
+            length = exc.s_reached - 0.25 * self.surface.size
             if length <= 0:
                 return None, 0.0
             return self.free_prefix(state, path_between(pieces, 0.0, length))

@@ -110,6 +110,7 @@ class RollingSetup:
         self.planner = None
 
     def set_planner(self, global_planner: str = "RRTstar", *, global_time: float | None = None,
+                    global_iterations: int | None = None, global_optimize: bool = False,
                     neighbourhood: float | None = None, mode: str = "tuned", quanta: str = "pair",
                     max_step: float | None = None, max_replans: int = 3, local_method: str = "local-local",
                     loops: str = "lobe", size_loops: bool = True, direct: bool = True, route: bool = True,
@@ -119,12 +120,17 @@ class RollingSetup:
         ``"lobe"`` or ``"quadrilateral"``, sized by the free space unless ``size_loops`` is
         False); ``direct``: look for a direct connection first; ``route``: roll along γ's
         route and turn where there is room before steering; ``optimize``: shorten the first
-        exact plan (see :class:`~.planner.RollingPlannerOptions`)."""
+        exact plan; ``global_iterations``, ``global_optimize``, ``global_time``: the global
+        planner's work budget, whether an anytime one spends it improving γ, and its time
+        limit (see :class:`~.planner.RollingPlannerOptions`)."""
         steering = SteeringOptions(neighbourhood=neighbourhood or default_neighbourhood(self.surface),
                                    mode=mode, quanta=quanta, max_step=max_step, local_method=local_method,
                                    loops=loops, size_loops=size_loops)
         self.options = RollingPlannerOptions(global_planner=global_planner,
                                              global_time=self.options.global_time if global_time is None else global_time,
+                                             global_iterations=self.options.global_iterations
+                                             if global_iterations is None else global_iterations,
+                                             global_optimize=global_optimize,
                                              steering=steering, max_replans=max_replans, direct=direct,
                                              route=route, optimize=optimize)
         self.planner = None
