@@ -8,6 +8,7 @@ STAMP  := $(VENV)/.installed-stamp
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(VENV)/bin/ompl-rolling info --warm  # compiles the numba kernels once (cached on disk)
 	touch $(STAMP)
 
 test: $(STAMP)
@@ -15,7 +16,6 @@ test: $(STAMP)
 
 # The paper's corridor: plan, verify, write out/corridor/trajectory.json, corridor.png and corridor.gif.
 demo: $(STAMP)
-	$(VENV)/bin/ompl-rolling info --warm
 	$(PY) examples/corridor.py --out out/corridor
 	$(VENV)/bin/ompl-rolling verify out/corridor/trajectory.json --task configs/corridor.yaml
 
