@@ -73,7 +73,6 @@ def warm() -> float:
     """Compile (or load) every kernel a plan of a built-in object needs; returns the seconds
     it took. Plans a short motion of a ball and of a triaxial ellipsoid among one obstacle
     of each kind, and verifies it."""
-    import numpy as np
     import trimesh
 
     from .planning import RollingSetup
@@ -94,9 +93,7 @@ def warm() -> float:
                 "goal": {"orientation": [0, 0, 0.38268343, 0.92387953], "contact": [0.1, 0.1]},
                 "planner": {"global": "RRTConnect", "time": 30.0, "seed": 0}}, base_dir=folder)
             setup = RollingSetup.from_task(task)
-            plan = setup.solve(time=30.0, seed=0)
-            setup.verify(plan)
-            np.asarray(plan.poses()[0])
+            setup.verify(setup.solve(time=30.0, seed=0))
     _stamp().write_text(json.dumps({"seconds": round(time.perf_counter() - began, 1)}))
     return time.perf_counter() - began
 
