@@ -4,8 +4,8 @@ Median wall time of: the exponential map (a 0.1 m geodesic), the logarithm map
 (between the resting pole and points 0.02–0.1 m away), and a 4-segment polyline
 roll (4 × 0.04 m, random headings, end state only and with dense samples at the default spacing), at
 the default integration tolerance. Accuracy is measured against the same
-computation at tolerance 1e-14. Compilation (numba, once per process) is timed
-apart and excluded from the medians.
+computation at tolerance 1e-14. The first calls (numba: loading the cached
+kernels, or compiling them once per machine) are timed apart and excluded from the medians.
 
 Run: ``make bench`` (writes benchmarks/results/geometry.json and .md).
 """

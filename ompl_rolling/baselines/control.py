@@ -360,8 +360,8 @@ class ControlBaselinePlanner(PlanResultPlanner):
                           sparse=self.options.sparse_solution_path)
 
     def _warm_up(self) -> None:
-        """Run the compiled kernels once, so that numba's compilation (seconds, once per
-        process) is not charged to a solve."""
+        """Run the compiled kernels once, so that loading them from numba's disk cache (or
+        compiling them, once per machine) is not charged to a solve."""
         p, surface, world = self.problem.start, self.problem.surface, self.problem.world
         develop(surface, p.u, p.psi, p.x, (0.0,), (1e-3 * surface.size,))
         R, t = fast_pose(surface, p)

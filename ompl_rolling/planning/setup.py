@@ -212,8 +212,8 @@ class RollingSetup:
         return render(self.as_task(), plan, path, **options)
 
     def _compile_kernels(self) -> None:
-        """Run every compiled kernel once, so that numba's compilation (seconds, once per
-        process) is not charged to a solve's time limit."""
+        """Run every compiled kernel once, so that loading it from numba's disk cache (or
+        compiling it, once per machine) is not charged to a solve's time limit."""
         from ..geometry.geodesics import exp_map, log_map
         from ..local.planner import LocalLocalPlanner
         u = np.mean([self.surface.domain.lower, self.surface.domain.upper], axis=0)  # inside any chart
