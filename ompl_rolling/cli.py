@@ -35,9 +35,8 @@ def _info(args) -> int:
     except ImportError as exc:
         print(f"global planners: unavailable ({exc})")
     print(f"numpy {numpy.__version__}, numba {numba.__version__}, ompl {ompl_version}")
-    if args.warm and not kernel_cache.is_warm():
-        print("compiling the numba kernels ...", flush=True)
-        print(f"compiled in {kernel_cache.warm():.0f} s")
+    if args.warm:
+        kernel_cache.ensure_warm()
     state = "warm" if kernel_cache.is_warm() else "not compiled yet (the first plan compiles; or run `ompl-rolling info --warm`)"
     print(f"kernel cache: {', '.join(map(str, kernel_cache.cache_folders()))}: {state}")
     return EXIT_OK

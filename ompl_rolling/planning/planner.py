@@ -455,13 +455,18 @@ class RollingPlanner(PlanResultPlanner):
             checker.clearance_margin = margin
         return found
 
+    def _ompl_states(self, *states: RollingState) -> list:
+        """New OMPL states holding ``states``."""
+        allocated = [self.si.allocState() for _ in states]
+        for ompl_state, state in zip(allocated, states):
+            self.rolling_space.write(ompl_state, state)
+        return allocated
+
     def _straight_path(self, start: RollingState, goal: RollingState) -> list | None:
         """γ as the straight segment from start to goal in M, if OMPL's motion validator finds
         it free (with the validity checker's clearance margin); else None."""
         si = self.si
-        s, g = si.allocState(), si.allocState()
-        self.rolling_space.write(s, start)
-        self.rolling_space.write(g, goal)
+        s, g = self._ompl_states(start, goal)
         if not (si.isValid(s) and si.isValid(g) and si.checkMotion(s, g)):
             return None
         return self._gamma_of(og.PathGeometric(si, s, g), start, goal, exact=True)
@@ -474,10 +479,7 @@ class RollingPlanner(PlanResultPlanner):
         inner = make_global_planner(name, si)
         self._gamma_sources.append(name)
         pdef = ob.ProblemDefinition(si)
-        s, g = si.allocState(), si.allocState()
-        self.rolling_space.write(s, start)
-        self.rolling_space.write(g, goal)
-        pdef.setStartAndGoalStates(s, g, 1e-9)
+        pdef.setStartAndGoalStates(*self._ompl_states(start, goal), 1e-9)
         if not opts.global_optimize:  # any exact γ will do: anytime planners stop at their first
             objective = ob.PathLengthOptimizationObjective(si)
             objective.setCostThreshold(ob.Cost(math.inf))
@@ -487,20 +489,19 @@ class RollingPlanner(PlanResultPlanner):
         # The solve's own limit (the remaining time) and Ctrl-C bound everything done in OMPL;
         # the work budget comes first, so that every poll is counted.
         stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
-        budget = _PollBudget(math.inf if name in _THREADED_PLANNERS else opts.global_iterations)
+        counted = name not in _THREADED_PLANNERS
+        budget = _PollBudget(opts.global_iterations)
         time_limit = ob.timedPlannerTerminationCondition(opts.global_time or opts.global_time_limit)
         inner_ptc = ob.plannerOrTerminationCondition(stop, time_limit)
-        if name not in _THREADED_PLANNERS:
+        if counted:
             inner_ptc = ob.plannerOrTerminationCondition(ob.PlannerTerminationCondition(budget), inner_ptc)
         with interrupts.inside_ompl():
             inner.solve(inner_ptc)
         exact = bool(pdef.hasExactSolution())
         stopped_by = ("iterations" if budget.spent else "time limit" if stop() or time_limit() else
                       "first exact path" if exact and not opts.global_optimize else "planner")
-        counted = name not in _THREADED_PLANNERS
         self._global_plannings.append({"planner": name, "iterations": budget.polls if counted else None,
-                                       "stopped_by": stopped_by,
-                                       "exact": exact})
+                                       "stopped_by": stopped_by, "exact": exact})
         if stop() or not pdef.hasSolution():
             return None, False
         path = og.PathGeometric(pdef.getSolutionPath())  # a copy: the solution's states dangle later
@@ -559,11 +560,13 @@ class _PollBudget:
     def __init__(self, polls_allowed: int):
         self.polls_allowed = polls_allowed
         self.polls = 0
-        self.spent = False
+
+    @property
+    def spent(self) -> bool:
+        return self.polls > self.polls_allowed
 
     def __call__(self) -> bool:
         self.polls += 1
-        self.spent = self.polls > self.polls_allowed
         return self.spent
 
 
