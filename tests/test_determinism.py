@@ -146,3 +146,37 @@ def test_the_default_planner_gives_the_same_plan_under_load(tmp_path):
     assert without_timing_bytes((tmp_path / "idle.json").read_bytes())[0] == \
         without_timing_bytes((tmp_path / "loaded.json").read_bytes())[0]
     assert loaded["stats"]["planning_time"] > 0
+
+
+#: A ball through a gap that γ's full clearance margin closes: the first global planning
+#: spends its whole budget and finds nothing; the second, with a quarter of the margin, passes.
+THROUGH_A_GAP = free_ball_task([0.6, 0.0], (0, 0, 0.4794255, 0.8775826), seed=4, obstacles=(
+    "{type: box, center: [0.3, 0.56, 0.25], size: [0.1, 0.88, 0.5]}, "
+    "{type: box, center: [0.3, -0.56, 0.25], size: [0.1, 0.88, 0.5]}")).replace(
+    "planner: {global: RRTConnect, time: 20.0, seed: 4}", "planner: {global: RRTConnect, time: 60.0, seed: 4, direct: false}")
+
+#: The command line, in a process that drew OMPL random numbers before (OMPL's first seed in
+#: the process is then its own, from the clock).
+CLI_AFTER_OMPL_RANDOMNESS = ("import runpy, sys\nfrom ompl import util as ou\nou.RNG().uniform01()\n"
+                             "sys.argv = ['ompl-rolling'] + sys.argv[1:]\n"
+                             "runpy.run_module('ompl_rolling.cli', run_name='__main__')\n")
+
+
+def test_each_global_planning_has_a_stream_of_its_own(tmp_path):
+    """A planning that ends by its budget, then another: the second's random stream depends
+    on the seed and on its place in the solve alone, not on what OMPL drew before."""
+    task = tmp_path / "task.yaml"
+    task.write_text(THROUGH_A_GAP)
+    args = ["plan", str(task), "--no-figure", "--json", "--out"]
+    results = run_concurrently([[sys.executable, "-m", "ompl_rolling.cli"] + args + [str(tmp_path / "a.json")],
+                                [sys.executable, "-c", CLI_AFTER_OMPL_RANDOMNESS] + args + [str(tmp_path / "b.json")]],
+                               tmp_path, 300)
+    for code, _stdout, stderr in results:
+        assert code == 0, stderr[-3000:]
+    a = json.loads((tmp_path / "a.json").read_bytes())
+    assert a["status"] == "exact"
+    first, second = a["stats"]["global_planning"][:2]
+    assert first["stopped_by"] == "iterations" and not first["exact"]
+    assert second["exact"] and second["stopped_by"] == "first exact path"
+    assert without_timing_bytes((tmp_path / "a.json").read_bytes())[0] == \
+        without_timing_bytes((tmp_path / "b.json").read_bytes())[0]

@@ -7,7 +7,7 @@ import pytest
 from ompl import tools as ot
 
 from ompl_rolling.geometry.surface import Ellipsoid, Sphere
-from ompl_rolling.kinematics.pose import contact_state, quaternion_to_matrix
+from ompl_rolling.kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
 from ompl_rolling.kinematics.rolling import RollingState
 from ompl_rolling.planning import RollingSetup
 from ompl_rolling.verification import body_of, verify_trajectory
@@ -200,3 +200,28 @@ def test_setup_works_for_any_long_axis_and_near_obstacles():
     clearance = setup.validity.distance_of(start)
     assert 0 < clearance < 0.25 * 1.5 * 0.08
     assert setup.validity.clearance_margin == pytest.approx(0.5 * clearance)
+
+
+def test_the_roomy_path_goes_round_by_the_wide_gap_and_turns_in_the_open():
+    """A wall with a narrow gap on the straight line and a wide one farther off: γ for loop
+    steering takes the wide gap (loops translate ∝ ρ³, so a narrow place costs far more rolling),
+    holds the start's orientation up to one place, the goal's after it, and turns where the
+    body has as much room as the cost counts anywhere (a body size)."""
+    from ompl_rolling.planning.roomy_path import roomy_path
+    ball = Sphere(0.1)
+    wall = [Box(center=(0.0, y, 0.25), size=(0.1, h, 0.5)) for y, h in ((-0.7, 0.6), (0.0, 0.56), (0.8, 0.4))]
+    world = World(ball, wall, PlaneBounds((-1, 1), (-1, 1)))  # gaps: y in (-0.4, -0.28) and (0.28, 0.6)
+    start = RollingState.of(*contact_state(ball, np.eye(3), (-0.5, -0.34)))
+    goal = RollingState.of(*contact_state(ball, quaternion_to_matrix([0, 0, 0.7071068, 0.7071068]), (0.5, -0.34)))
+    gamma = roomy_path(ball, world, start, goal, margin=0.01)
+    x = np.array([p.x for p in gamma])
+    crossing = x[np.argmin(np.abs(x[:, 0]))]
+    assert 0.28 + 0.1 < crossing[1] < 0.6 - 0.1  # through the wide gap, with room on both sides
+    same = [np.allclose(p.u, start.u) and math.isclose(p.psi, start.psi) for p in gamma]
+    turned = [np.allclose(p.u, goal.u) and math.isclose(p.psi, goal.psi) for p in gamma]
+    first_turned = turned.index(True)
+    assert all(same[:same.index(False)]) and all(turned[first_turned:])
+    turning = gamma[same.index(False):first_turned]
+    assert turning and all(np.array_equal(p.x, turning[0].x) for p in turning)  # in place
+    R, t = state_to_pose(ball, turning[0].u, turning[0].x, turning[0].psi)
+    assert world.clearance_and_room(R, t)[1] >= ball.size  # as much room as the cost counts anywhere

@@ -10,7 +10,7 @@ from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
 from ompl_rolling.errors import InvalidInputError
-from ompl_rolling.geometry.surface import Ellipsoid, Surface
+from ompl_rolling.geometry.surface import Ellipsoid, Sphere, Surface
 from ompl_rolling.world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
 
 from conftest import PAPER_SPHEROID
@@ -461,3 +461,17 @@ def test_hull_body_of_another_surface_is_conservative(spheroid):
             assert b - 2 * margin - 1e-4 <= a <= b + 1e-12
         else:
             assert a <= 0 and hull.in_collision(R, t)
+
+
+def test_room_leaves_out_what_no_horizontal_move_comes_nearer_to():
+    ball = Sphere(0.1)
+    ceiling = HalfSpace(normal=(0, 0, 1), offset=0.25)
+    wall = HalfSpace(normal=(1, 0, 0), offset=0.5)
+    box = Box(center=(0.0, 0.4, 0.1), size=(0.2, 0.2, 0.2))
+    pose = (np.eye(3), np.array([0.0, 0.0, 0.1]))
+    clearance, room = World(ball, [ceiling, box, wall]).clearance_and_room(*pose)
+    assert clearance == pytest.approx(0.05, abs=1e-9)  # the ceiling, 5 cm above the ball
+    assert room == pytest.approx(0.2, abs=1e-6)  # the box's near face at y = 0.3
+    assert World(ball, [ceiling, wall]).clearance_and_room(*pose) == pytest.approx((0.05, 0.4), abs=1e-9)
+    assert World(ball, [ceiling]).clearance_and_room(*pose)[1] == math.inf
+    assert World(ball, []).clearance_and_room(*pose) == (math.inf, math.inf)

@@ -33,6 +33,7 @@ from ..optimize import ConnectionOptions, PlanShortener, ShortcutOptions, shorte
 from ..trajectory import sample_spacing
 from .objective import cost_threshold as _cost_threshold
 from .result import RollingPlan, assemble_plan
+from .roomy_path import roomy_path
 from .route import plan_along_route, route_pieces
 from .space import RollingSpace, seed_ompl, wrap_angle
 from .steering import SteeringOptions, steer_along
@@ -118,7 +119,9 @@ class RollingPlannerOptions:
         used only when the straight segment from the start to the goal in M is blocked.
     global_iterations : the work budget of each global planning: polls of its termination
         condition (one per iteration of RRT-style planners), the same on any machine and
-        under any load. PRM and PRM* grow their roadmap in a thread of their own and are
+        under any load. The γ of the tasks tried took at most 500; 5 000 take about 3 s here,
+        well inside the default time limit, so that the budget, not the machine's speed,
+        ends a planning that finds nothing (with the full clearance margin, say). PRM and PRM* grow their roadmap in a thread of their own and are
         bounded by the time limit alone (their γ depends on the machine's speed).
     global_optimize : an anytime planner (RRT*, PRM*, ...) spends the whole budget improving
         γ; False (the default): every planner stops at its first exact γ (OMPL's objective,
@@ -153,7 +156,7 @@ class RollingPlannerOptions:
     """
 
     global_planner: str = "RRTstar"
-    global_iterations: int = 20_000
+    global_iterations: int = 5_000
     global_optimize: bool = False
     global_time: float | None = None
     global_time_limit: float = 10.0
@@ -244,6 +247,7 @@ class RollingPlanner(PlanResultPlanner):
             return time.perf_counter() - started
 
         plans, reasons, direct = [], [], None
+        self._seeds = ou.RNG().uniformInt(1, 2**30)  # from the seed OMPL was given before the solve
         self._gamma_sources = []  # what gave each γ: "straight segment" or a planner's name
         self._global_plannings = []  # each sampling planner's run: its work and what ended it
         stats = {"global_time": 0.0, "replans": 0, "rejected_local_plans": {"collision": 0, "bounds": 0, "numerical": 0},
@@ -354,6 +358,11 @@ class RollingPlanner(PlanResultPlanner):
                     if ompl_path is not None:
                         ompl_path.add_plan(routed)
                     break
+            if replans == 0:
+                roomy = roomy_path(problem.surface, problem.world, current, problem.goal,
+                                   self.si.getStateValidityChecker().clearance_margin)
+                if roomy is not None:
+                    gamma = roomy
             outcome = steer_along(problem.surface, problem.world, gamma, current, problem.goal, tolerance,
                                   opts.steering, should_stop=should_stop, goal_reached=problem.reached,
                                   on_accept=accepted)
@@ -438,12 +447,9 @@ class RollingPlanner(PlanResultPlanner):
         margin = checker.clearance_margin
         stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
         found = (None, False)
-        seed = ou.RNG.getSeed()
         try:
             for k in range(3):
                 checker.clearance_margin = margin / 4 ** k
-                if k:  # a stream of its own: not one that depends on how far the timed-out try got
-                    seed_ompl(seed + k)
                 gamma, exact = self._global_path(start, goal, ptc, interrupts, planner)
                 if exact:
                     return gamma, exact
@@ -476,6 +482,10 @@ class RollingPlanner(PlanResultPlanner):
         """One global planning of γ (see :meth:`_holonomic_path`)."""
         si, opts = self.si, self.options
         name = planner or opts.global_planner
+        # Each planning a random stream of its own, from the solve's seed and its place in the
+        # solve: never one that depends on how far an earlier planning that its time limit
+        # stopped got (nor on the random numbers OMPL drew before the solve).
+        seed_ompl(self._seeds + len(self._global_plannings))
         inner = make_global_planner(name, si)
         self._gamma_sources.append(name)
         pdef = ob.ProblemDefinition(si)

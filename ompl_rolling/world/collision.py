@@ -185,6 +185,8 @@ class World:
                                                    if e.kind in ("box", "cylinder")])
         # Signed distances give penetration depths for primitive pairs.
         self._dreq = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
+        self._moving_nearer = np.array([not (isinstance(spec, HalfSpace) and abs(spec.unit_normal[2]) > 1.0 - 1e-12)
+                                        for spec in self.obstacles], dtype=bool)
         self._query_best = math.inf
         self._query_error: BaseException | None = None
 
@@ -366,6 +368,16 @@ class World:
                 kk, d, p_body, p_obs = self._fcl_pair(self._body_obj, e.fcl_object)
                 out[k] = self._pair_value(kk, d, p_body, p_obs, R, t)
         return out
+
+    def clearance_and_room(self, R, t) -> tuple[float, float]:
+        """(clearance, room) of the body at pose (R, t), in metres: its distance bound from
+        every obstacle, and from those a horizontal move can come nearer to (all but the
+        horizontal half-spaces, ceilings and floors, whose distance no horizontal move
+        changes). ``inf`` where there is no such obstacle."""
+        if not self.obstacles:
+            return math.inf, math.inf
+        d = self.obstacle_distances(R, t)
+        return float(d.min()), float(np.min(d[self._moving_nearer], initial=math.inf))
 
     def in_collision(self, R, t) -> bool:
         """Whether the body at pose (R, t) touches or penetrates an obstacle.
