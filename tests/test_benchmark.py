@@ -83,17 +83,23 @@ def test_bench_writes_the_database_the_runs_and_the_report(suite, tmp_path, caps
     assert not list(out.rglob("*.tmp*")), "temporary files left behind"
 
 
-def test_a_local_dask_cluster_gives_the_runs_of_this_process(suite, tmp_path, capsys):
-    """Run k is seeded by the task's seed + k, wherever it runs: on a Dask worker or here."""
+def test_a_local_dask_cluster_gives_the_runs_of_this_process(tmp_path):
+    """A run is seeded by the task's seed (+ k for run k), wherever it runs: on a Dask worker
+    or here, for a task where the global planner (RRT*) samples: the same run, to the bit."""
     pytest.importorskip("distributed")
+    task = tmp_path / "around_a_wall.yaml"
+    task.write_text(free_ball_task([0.6, 0.0], (0, 0, 0.4794255, 0.8775826), seed=3, obstacles=(
+        "{type: box, center: [0.3, 0.0, 0.25], size: [0.1, 0.6, 0.5]}")).replace(
+        "planner: {global: RRTConnect, time: 20.0, seed: 3}", "planner: {time: 60.0, seed: 3, direct: false}"))
     outcomes = []
     for backend in ("dask", "process"):
         out = tmp_path / backend
-        assert cli_main(["bench", str(suite / "single_ball.yaml"), "--out", str(out), "--runs", "2", "--jobs", "1",
+        assert cli_main(["bench", str(task), "--out", str(out), "--runs", "1", "--jobs", "1",
                          "--planners", "LocalLocal-pair", "--backend", backend, "--quiet"]) == 0
         runs = json.loads((out / "runs.json").read_text())["runs"]
-        assert [(r["run"], r["seed"], r["exact_verified"]) for r in runs] == [(0, 3, True), (1, 4, True)]
-        outcomes.append([(r["rolled_length"], r["maneuvers"], r["position_error"]) for r in runs])
+        assert [(r["run"], r["seed"], r["exact_verified"]) for r in runs] == [(0, 3, True)]
+        outcomes.append([(r["rolled_length"], r["maneuvers"], r["corners"], r["position_error"],
+                          r["orientation_error"], r["collision_checks"]) for r in runs])
     assert outcomes[0] == outcomes[1]
 
 

@@ -13,6 +13,8 @@ import json
 import re
 import sys
 
+import pytest
+
 from conftest import free_ball_task, run_concurrently
 
 
@@ -129,9 +131,13 @@ AROUND_A_WALL = free_ball_task([0.6, 0.0], (0, 0, 0.4794255, 0.8775826), seed=3,
     "planner: {global: RRTConnect, time: 20.0, seed: 3}", "planner: {time: 60.0, seed: 3, direct: false}")
 
 
-def test_the_default_planner_gives_the_same_plan_under_load(tmp_path):
+@pytest.mark.parametrize("planner", ["RRTstar", "PRMstar"])
+def test_the_same_plan_under_load(tmp_path, planner):
+    """The default planner (RRT*), and a roadmap one (whose own solve is paced by the clock),
+    around a wall: the same plan idle and beside two busy processes (half the CPU)."""
     task = tmp_path / "task.yaml"
-    task.write_text(AROUND_A_WALL)
+    task.write_text(AROUND_A_WALL if planner == "RRTstar" else
+                    AROUND_A_WALL.replace("planner: {", f"planner: {{global: {planner}, "))
     plan = [sys.executable, "-m", "ompl_rolling.cli", "plan", str(task), "--no-figure", "--json", "--out"]
     [(code, stdout, stderr)] = run_concurrently([plan + [str(tmp_path / "idle.json")]], tmp_path, 300)
     assert code == 0, stderr[-3000:]
@@ -140,7 +146,7 @@ def test_the_default_planner_gives_the_same_plan_under_load(tmp_path):
     code, stdout, stderr = results[0]
     assert code == 0, stderr[-3000:]
     idle, loaded = (json.loads((tmp_path / name).read_bytes()) for name in ("idle.json", "loaded.json"))
-    assert idle["status"] == "exact" and idle["stats"]["global_planner_used"] == "RRTstar"
+    assert idle["status"] == "exact" and idle["stats"]["global_planner_used"] == planner
     [planning] = idle["stats"]["global_planning"]
     assert planning["stopped_by"] == "first exact path" and planning["iterations"] > 10
     assert without_timing_bytes((tmp_path / "idle.json").read_bytes())[0] == \

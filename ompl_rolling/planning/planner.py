@@ -22,6 +22,8 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 from threadpoolctl import threadpool_limits
 
 from ..errors import InvalidInputError
@@ -43,11 +45,15 @@ from .steering import SteeringOptions, steer_along
 #: compound state spaces, the KPIECE family, which needs a projection, and FMT/BFMT, which found
 #: no path on the corridor with their default sample counts.
 GLOBAL_PLANNERS = ("RRTstar", "RRTConnect", "RRT", "PRM", "PRMstar")
-#: Those that grow their roadmap in a second thread while the first looks for a path: their
-#: work cannot be counted the same way twice, so their budget is time (and their γ depends on
-#: the machine's speed); a Python termination condition polled from that thread also hung a
-#: Ctrl-C in an experiment.
-_THREADED_PLANNERS = ("PRM", "PRMstar")
+#: Roadmap planners: their solve() grows the roadmap in rounds paced by the clock while a second
+#: thread looks for a path, so neither their work nor their path would be the same twice (and a
+#: Python termination condition polled from that thread hung a Ctrl-C). The package grows their
+#: roadmap itself instead, in this thread, and queries it between rounds (:func:`_solve_on_roadmap`).
+_ROADMAP_PLANNERS = ("PRM", "PRMstar")
+#: Polls of the termination condition per round of roadmap growth (two per milestone sampled).
+_ROADMAP_ROUND = 40
+#: Milestones the start and the goal are tried to be connected to, nearest first (PRM's own k).
+_ROADMAP_NEIGHBOURS = 10
 
 #: The route stage tries at most this many holonomic paths, while its rolls stay below the
 #: budget (a route that succeeds takes about 8 000 rolls; one that fails at once, none).
@@ -77,9 +83,10 @@ def make_global_planner(name: str, si):
 
 
 def default_global_time(time_limit: float) -> float:
-    """The limit of each global planning when its time is not set: a fifth of the solve's
-    time limit, at most 10 s."""
-    return min(10.0, 0.2 * time_limit)
+    """The limit of each global planning when its time is not set: half the solve's time
+    limit, at most 30 s (a limit, not a budget: the work budget, about 3 s of sampling on
+    a 2-core machine, should end every planning, loaded or not, well before it)."""
+    return min(30.0, 0.5 * time_limit)
 
 
 @dataclass(frozen=True)
@@ -121,8 +128,9 @@ class RollingPlannerOptions:
         condition (one per iteration of RRT-style planners), the same on any machine and
         under any load. The γ of the tasks tried took at most 500; 5 000 take about 3 s here,
         well inside the default time limit, so that the budget, not the machine's speed,
-        ends a planning that finds nothing (with the full clearance margin, say). PRM and PRM* grow their roadmap in a thread of their own and are
-        bounded by the time limit alone (their γ depends on the machine's speed).
+        ends a planning that finds nothing (with the full clearance margin, say). PRM and
+        PRM*: two polls per milestone (the package grows their roadmap, see
+        ``_ROADMAP_PLANNERS``).
     global_optimize : an anytime planner (RRT*, PRM*, ...) spends the whole budget improving
         γ; False (the default): every planner stops at its first exact γ (OMPL's objective,
         path length in M, with an infinite cost threshold).
@@ -499,19 +507,21 @@ class RollingPlanner(PlanResultPlanner):
         # The solve's own limit (the remaining time) and Ctrl-C bound everything done in OMPL;
         # the work budget comes first, so that every poll is counted.
         stop = ob.plannerOrTerminationCondition(ptc, interrupts.stop)
-        counted = name not in _THREADED_PLANNERS
         budget = _PollBudget(opts.global_iterations)
         time_limit = ob.timedPlannerTerminationCondition(opts.global_time or opts.global_time_limit)
-        inner_ptc = ob.plannerOrTerminationCondition(stop, time_limit)
-        if counted:
-            inner_ptc = ob.plannerOrTerminationCondition(ob.PlannerTerminationCondition(budget), inner_ptc)
+        inner_ptc = ob.plannerOrTerminationCondition(ob.PlannerTerminationCondition(budget),
+                                                     ob.plannerOrTerminationCondition(stop, time_limit))
         with interrupts.inside_ompl():
-            inner.solve(inner_ptc)
+            if name in _ROADMAP_PLANNERS:
+                _solve_on_roadmap(inner, si, pdef, inner_ptc, *self._ompl_states(start, goal),
+                                  first_path=not opts.global_optimize)
+            else:
+                inner.solve(inner_ptc)
         exact = bool(pdef.hasExactSolution())
         stopped_by = ("iterations" if budget.spent else "time limit" if stop() or time_limit() else
                       "first exact path" if exact and not opts.global_optimize else "planner")
-        self._global_plannings.append({"planner": name, "iterations": budget.polls if counted else None,
-                                       "stopped_by": stopped_by, "exact": exact})
+        self._global_plannings.append({"planner": name, "iterations": budget.polls, "stopped_by": stopped_by,
+                                       "exact": exact})
         if stop() or not pdef.hasSolution():
             return None, False
         path = og.PathGeometric(pdef.getSolutionPath())  # a copy: the solution's states dangle later
@@ -537,6 +547,62 @@ class RollingPlanner(PlanResultPlanner):
         plan, else converted now."""
         add_solution_path(pdef, self.si, self.rolling_space, self.result, self.problem.goal, self.getName(),
                           sparse=self.options.sparse_solution_path, prebuilt=ompl_path)
+
+
+def _solve_on_roadmap(planner, si, pdef, ptc, start, goal, *, first_path: bool = True) -> None:
+    """Grow the roadmap of ``planner`` (a PRM) in rounds of ``_ROADMAP_ROUND`` polls until
+    ``ptc``, in this thread; after each round, connect ``start`` and ``goal`` to their nearest
+    milestones and add the shortest roadmap path between them to ``pdef`` as an exact solution
+    (at the first round that has one if ``first_path``, else after the last round)."""
+    path, valid = None, {}
+    while not ptc():
+        this_round = ob.PlannerTerminationCondition(_PollBudget(_ROADMAP_ROUND))
+        planner.growRoadmapPtc(ob.plannerOrTerminationCondition(this_round, ptc))
+        path = _roadmap_path(planner, si, start, goal, valid) or path
+        if path is not None and first_path:
+            break
+    if path is not None:
+        pdef.addSolutionPath(path)
+
+
+def _roadmap_path(planner, si, start, goal, valid: dict):
+    """The shortest path (OMPL's distance) from ``start`` through ``planner``'s roadmap to
+    ``goal``, each connected to its ``_ROADMAP_NEIGHBOURS`` nearest milestones where the motion
+    is valid: an ``og.PathGeometric``, or None. ``valid`` keeps the motions checked, by (end,
+    milestone index): the roadmap only grows, so its indices stay."""
+    data = ob.PlannerData(si)
+    planner.getPlannerData(data)
+    n = data.numVertices()
+    if n == 0:
+        return None
+    states = [data.getVertex(i).getState() for i in range(n)]
+    rows, cols, weights = [], [], []
+    for i in range(n):
+        for j in data.getEdges(i):
+            if i < j:
+                rows.append(i)
+                cols.append(int(j))
+                weights.append(si.distance(states[i], states[j]))
+    for end, state in ((n, start), (n + 1, goal)):
+        distances = np.array([si.distance(state, v) for v in states])
+        for i in np.argsort(distances, kind="stable")[:_ROADMAP_NEIGHBOURS]:
+            if (end, int(i)) not in valid:
+                valid[(end, int(i))] = si.checkMotion(state, states[i])
+            if valid[(end, int(i))]:
+                rows.append(end)
+                cols.append(int(i))
+                weights.append(float(distances[i]))
+    graph = coo_matrix((np.asarray(weights) + 1e-300, (rows, cols)), shape=(n + 2, n + 2)).tocsr()
+    cost, before = dijkstra(graph, directed=False, indices=n, return_predecessors=True)
+    if not math.isfinite(cost[n + 1]):
+        return None
+    order = [n + 1]
+    while order[-1] != n:
+        order.append(int(before[order[-1]]))
+    path = og.PathGeometric(si)
+    for k in reversed(order):
+        path.append(start if k == n else goal if k == n + 1 else states[k])
+    return path
 
 
 #: The most states a sparse solution path has (see RollingPlannerOptions.sparse_solution_path).
@@ -617,8 +683,9 @@ class _Interrupts:
     How a KeyboardInterrupt behaves in the bindings (OMPL 2.0.1, nanobind): raised inside a
     Python callback called from C++ (the validity checker during the inner solve), it
     unwinds through single-threaded planners (RRT*, RRTConnect, RRT) and out of
-    ``solve``, and the process stays usable; inside PRM and PRM*, whose solve runs a second
-    thread, the unwinding ends in ``std::terminate`` (the process aborts with a core dump).
+    ``solve``, and the process stays usable; inside PRM's and PRM*'s own solve, which runs a
+    second thread, the unwinding ends in ``std::terminate`` (the process aborts with a core
+    dump; the package grows their roadmap itself now, but other callers may solve them).
     So for the duration of the solve, a handler replaces the previous one:
 
     - The first SIGINT raises nothing. ``requested`` turns True (polled with the time limit

@@ -174,7 +174,7 @@ class RollingSetup:
         try:
             self.planner = self.make_planner()
         finally:
-            self.options = options  # the limit of a global planning is a fifth of each solve's own
+            self.options = options  # the limit of a global planning is half of each solve's own
         self.simple_setup.setPlanner(self.planner)
         self.simple_setup.solve(time)
         return self.planner.result
