@@ -34,6 +34,11 @@ def _info(args) -> int:
         print(f"global planners: {', '.join(available_global_planners())}")
     except ImportError as exc:
         print(f"global planners: unavailable ({exc})")
+    try:
+        from .benchmark import compared_planners
+        print(f"compared planners (bench --planners): {', '.join(compared_planners())}")
+    except ImportError as exc:
+        print(f"compared planners: unavailable ({exc})")
     print(f"numpy {numpy.__version__}, numba {numba.__version__}, ompl {ompl_version}")
     if args.warm:
         kernel_cache.ensure_warm()
@@ -154,15 +159,18 @@ class _PlanProgress:
 def _verify(args) -> int:
     from .kernel_cache import ensure_warm
     from .task import load_task
-    from .trajectory import read_trajectory
+    from .trajectory import check_same_object, read_trajectory
 
     trajectory = read_trajectory(args.trajectory)  # first: it is quick, the task's checks compile
     ensure_warm(quiet=args.quiet or args.json)
-    report = load_task(args.task).verify(trajectory.R, trajectory.t, trajectory.contact)
+    task = load_task(args.task)
+    check_same_object(trajectory, task.surface)
+    trajectory = trajectory.with_contacts(task.surface)  # a trajectory made elsewhere may have poses alone
+    report = task.verify(trajectory.R, trajectory.t, trajectory.contact)
     if args.json:
-        print(json.dumps({"ok": report.ok, "failures": report.failures}))
+        print(json.dumps({"ok": report.ok, "failures": report.failures_at(trajectory.s)}))
     elif not args.quiet:
-        print(report.summary())
+        print(report.summary(trajectory.s))
     return EXIT_OK if report.ok else EXIT_FAILED
 
 
@@ -192,7 +200,7 @@ def _animate(args) -> int:
     trajectory = read_trajectory(args.trajectory)
     options = {k: v for k, v in (("frames", args.frames), ("fps", args.fps)) if v is not None}
     bar = None
-    if not (args.quiet or args.json):
+    if not (args.quiet or args.json) and suffix in ANIMATION_SUFFIXES:  # the only renderings made frame by frame
         bar = tqdm(unit="frame", desc="rendering", file=sys.stderr, leave=False)
 
     def progress(done, total):
@@ -286,13 +294,13 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--figure", type=Path, help="summary picture to write, .png/.svg/.pdf (default: TRAJ.summary.png)")
     plan.add_argument("--no-figure", action="store_true", help="write no picture")
     verify = sub.add_parser("verify", help="check a trajectory from first principles")
-    verify.add_argument("trajectory", type=Path, help="trajectory file (JSON)")
+    verify.add_argument("trajectory", type=Path, help="trajectory file: JSON, or CSV with the columns t,x,y,z,qx,qy,qz,qw (poses alone)")
     verify.add_argument("--task", type=Path, required=True, help="the task it was planned for (YAML)")
     animate = sub.add_parser("animate", help="animate a trajectory (GIF, MP4), or draw it (PNG) or export it (GLB)",
                              description="Render a trajectory file: .gif or .mp4 (needs ffmpeg) an animation with top "
                                          "and side views and the contact traces on the plane and on the object; "
                                          ".png/.svg/.pdf a still summary; .glb a 3-D scene for any glTF viewer.")
-    animate.add_argument("trajectory", type=Path, help="trajectory file (JSON)")
+    animate.add_argument("trajectory", type=Path, help="trajectory file: JSON, or CSV with the columns t,x,y,z,qx,qy,qz,qw (poses alone)")
     animate.add_argument("--task", type=Path, help="the task it was planned for (YAML): draws the obstacles")
     animate.add_argument("-o", "--output", type=Path, required=True, help="file to write (.gif .mp4 .png .svg .pdf .glb)")
     animate.add_argument("--frames", type=int, help="number of frames (animations: default ≤ 150; GLB: body poses)")

@@ -63,6 +63,7 @@ orientation, a start or goal contact outside the bounds or outside the chart's d
 
 from __future__ import annotations
 
+import math
 import numbers
 import os
 import re
@@ -534,9 +535,12 @@ class _Parser:
         m = self.mapping(name, raw, required=pose_keys)
         q = np.array(self.vec(f"{name}.orientation", m["orientation"], 4))
         contact = np.array(self.vec(f"{name}.contact", m["contact"], 2))
-        scale = float(np.max(np.abs(q)))
+        norm = float(np.linalg.norm(q)) if np.all(np.isfinite(q)) else math.nan
+        if not abs(norm - 1.0) <= 1e-4:  # another rotation may be meant than its normalisation
+            raise self.error(f"{name}.orientation", m["orientation"],
+                             f"expected a unit quaternion [x, y, z, w] (its length is {norm:.6g})")
         with self.under(""):  # quaternion_to_matrix names the field itself
-            R = quaternion_to_matrix(q / scale if scale > 0 else q, field=f"{name}.orientation")
+            R = quaternion_to_matrix(q, field=f"{name}.orientation")
         try:
             u, x, psi = contact_state(surface, R, contact)
         except (ChartDomainError, NumericalFailure) as err:

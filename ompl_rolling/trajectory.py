@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import csv
 import json
+import math
 import os
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +38,44 @@ def object_description(surface) -> dict:
     if axes is not None:
         return {"shape": "ellipsoid", "semi_axes": list(axes)}
     return {"shape": "parametric", "name": getattr(surface, "name", repr(surface))}
+
+
+def surface_from_description(obj: dict):
+    """The built-in surface a file's object description names (a sphere, an ellipsoid), or None
+    (a parametric object, or no valid description)."""
+    from .geometry.surface import Ellipsoid, Sphere
+    try:
+        if obj.get("shape") == "sphere":
+            return Sphere(float(obj["radius"]))
+        if obj.get("shape") == "ellipsoid":
+            return Ellipsoid(tuple(float(a) for a in obj["semi_axes"]))
+    except (KeyError, TypeError, ValueError, InvalidInputError):
+        pass
+    return None
+
+
+def check_same_object(trajectory: "TrajectoryData", surface) -> None:
+    """An InvalidInputError unless the trajectory's object (when its file names one) is
+    ``surface``: checking one object's motion as another's would only report failed physics."""
+    if not trajectory.object:
+        return
+    ours, theirs = object_description(surface), trajectory.object
+
+    def same(a, b) -> bool:
+        if isinstance(a, dict) and isinstance(b, dict):
+            return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+        if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+            return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(b, bool):
+            return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
+        return a == b
+    if not same(ours, theirs):
+        raise InvalidInputError("trajectory", trajectory.source,
+                                f"made for another object ({_describe(theirs)}) than the task's ({_describe(ours)})")
+
+
+def _describe(obj: dict) -> str:
+    return ", ".join(f"{k} {v}" for k, v in obj.items())
 
 
 def trajectory_document(path: RolledPath, segments, **extra) -> dict:
@@ -118,9 +158,13 @@ class TrajectoryData:
 
     Attributes
     ----------
-    s : (m,) arc length rolled on the plane, metres.
+    s : (m,) arc length rolled on the plane, metres (None if the file has no ``s`` and no
+        contacts: :meth:`with_contacts` computes it).
     R : (m, 3, 3), t : (m, 3) body-to-world poses, ``y = R q + t``.
-    contact : (m, 2) contact point on the plane; u : (m, 2) chart point; psi : (m,).
+    contact : (m, 2) contact point on the plane (None if the file has none: see
+        :meth:`with_contacts`); u : (m, 2) chart point and psi : (m,), or None when the file
+        has no planner state (a trajectory made elsewhere).
+    time : (m,) time of each sample, seconds, or None.
     segments : (n, 2) rows (heading rad, length m), or (n, 3) with a curvature (1/m, 0 for
         straight segments) when any segment is an arc.
     status : ``"exact"``, ``"approximate"``, ..., or None when the file has none.
@@ -130,21 +174,22 @@ class TrajectoryData:
     source : the file read.
     """
 
-    s: np.ndarray
+    s: np.ndarray | None
     R: np.ndarray
     t: np.ndarray
-    contact: np.ndarray
-    u: np.ndarray
-    psi: np.ndarray
+    contact: np.ndarray | None
+    u: np.ndarray | None
+    psi: np.ndarray | None
     segments: np.ndarray
     status: str | None
     final_error: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
     object: dict = field(default_factory=dict)
     source: str = ""
+    time: np.ndarray | None = None
 
     def __len__(self) -> int:
-        return len(self.s)
+        return len(self.R)
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Body poses (R (m, 3, 3), t (m, 3)), as :meth:`RolledPath.poses` gives them."""
@@ -155,23 +200,50 @@ class TrajectoryData:
         """The plane contacts (m, 2) (the name RolledPath uses)."""
         return self.contact
 
+    def with_contacts(self, surface) -> "TrajectoryData":
+        """This trajectory with its contacts and arc lengths, computed from the poses where the
+        file has none: the contact is the body's lowest point (its support point in the
+        direction straight down), s the plane distance along the contacts."""
+        if self.contact is not None and self.s is not None:
+            return self
+        contact = self.contact
+        if contact is None:
+            from .verification import body_of
+            down = np.einsum("mji,j->mi", self.R, np.array([0.0, 0.0, -1.0]))  # Rᵀ(−e₃), body frame
+            lowest = body_of(surface).support(down)[0]
+            contact = (np.einsum("mij,mj->mi", self.R, lowest) + self.t)[:, :2]
+        s = self.s
+        if s is None:
+            s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(contact, axis=0), axis=1))])
+        return replace(self, contact=contact, s=s)
+
+
+#: Columns of a CSV trajectory (a header line names them, in any order; ``t`` is optional).
+CSV_COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")
+
 
 def read_trajectory(path) -> TrajectoryData:
-    """Read a trajectory file (format ``ompl_rolling/trajectory-1``) into arrays.
+    """Read a trajectory file into arrays: JSON (format ``ompl_rolling/trajectory-1``), or CSV
+    (suffix ``.csv``: a header line naming the columns ``t,x,y,z,qx,qy,qz,qw``, then a sample
+    per line: the time, the body's position and its quaternion).
+
+    In JSON only each sample's ``position`` and ``quaternion`` are required; ``contact``, ``s``,
+    ``u``, ``psi`` and ``t`` are read when every sample has them (a trajectory made elsewhere
+    may have none: see :meth:`TrajectoryData.with_contacts`).
 
     Raises
     ------
     InvalidInputError
-        ``("trajectory", path, reason)`` for a missing or unreadable file, malformed JSON,
-        another format, or samples that are missing, of the wrong shape or not finite.
+        ``("trajectory", path, reason)`` for a missing or unreadable file, malformed JSON or
+        CSV, another format, or samples that are missing, of the wrong shape or not finite.
     """
-    from .kinematics.pose import quaternion_to_matrix
-
     source = os.fspath(path)
 
     def bad(reason: str) -> InvalidInputError:
         return InvalidInputError("trajectory", source, reason)
 
+    if Path(source).suffix.lower() == ".csv":
+        return _read_csv(source, bad)
     try:
         with open(source, encoding="utf-8") as handle:
             document = json.load(handle)
@@ -190,13 +262,20 @@ def read_trajectory(path) -> TrajectoryData:
     samples = document.get("samples")
     if not isinstance(samples, list) or not samples:
         raise bad("no samples")
+    if not all(isinstance(sample, dict) for sample in samples):
+        raise bad("every sample must be a JSON object")
 
-    def column(key: str, width: int | None) -> np.ndarray:
+    def column(key: str, width: int | None, required: bool = True) -> np.ndarray | None:
+        having = sum(key in sample for sample in samples)
+        if having == 0 and not required:
+            return None
+        if having < len(samples):
+            first = next(i for i, sample in enumerate(samples) if key not in sample)
+            raise bad(f"every sample needs {key!r} (sample {first} has none)" if required else
+                      f"some samples have {key!r} and some not (sample {first} has none)")
         try:
             values = np.array([sample[key] for sample in samples], dtype=float)
-        except (KeyError, TypeError) as exc:
-            raise bad(f"every sample needs {key!r} ({type(exc).__name__}: {exc})") from None
-        except (ValueError, OverflowError):  # not numbers; integers too large for a float
+        except (TypeError, ValueError, OverflowError):  # not numbers; integers too large for a float
             values = None
         shape = (len(samples),) if width is None else (len(samples), width)
         if values is None or values.shape != shape:
@@ -205,9 +284,9 @@ def read_trajectory(path) -> TrajectoryData:
             raise bad(f"samples' {key!r} has non-finite values")
         return values
 
-    try:  # one pass over the samples; on any trouble the column by column checks say what is wrong
+    try:  # the planner's own files, in one pass; on any trouble the column by column reading says what is wrong
         if not all(len(x["position"]) == 3 and len(x["quaternion"]) == 4 and len(x["contact"]) == 2
-                   and len(x["u"]) == 2 for x in samples):
+                   and len(x["u"]) == 2 and "t" not in x for x in samples):
             raise ValueError
         table = np.array([(x["s"], *x["position"], *x["quaternion"], *x["contact"], *x["u"], x["psi"])
                           for x in samples], dtype=float)
@@ -215,16 +294,18 @@ def read_trajectory(path) -> TrajectoryData:
             raise ValueError
         s, t, q, contact, u, psi = (table[:, 0], table[:, 1:4], table[:, 4:8], table[:, 8:10], table[:, 10:12],
                                     table[:, 12])
+        time = None
     except (KeyError, TypeError, ValueError, OverflowError):
-        s = column("s", None)
         t = column("position", 3)
         q = column("quaternion", 4)
-        contact = column("contact", 2)
-        u = column("u", 2)
-        psi = column("psi", None)
-    if np.any(np.linalg.norm(q, axis=1) < 1e-9):
-        raise bad("samples' 'quaternion' has a zero-length quaternion")
-    R = quaternion_to_matrix(q, field="samples.quaternion")
+        s = column("s", None, required=False)
+        contact = column("contact", 2, required=False)
+        u = column("u", 2, required=False)
+        psi = column("psi", None, required=False)
+        time = column("t", None, required=False)
+        if (u is None) != (psi is None):
+            raise bad("samples need both 'u' and 'psi' (the planner's state), or neither")
+    R = _rotations(q, bad)
 
     rows = document.get("segments", [])
     if not isinstance(rows, list):
@@ -247,4 +328,51 @@ def read_trajectory(path) -> TrajectoryData:
     if status is not None and not isinstance(status, str):
         raise bad("'status' must be a string")
     return TrajectoryData(s=s, R=R, t=t, contact=contact, u=u, psi=psi, segments=segments, status=status,
-                          final_error=dict(final_error), stats=dict(stats), object=dict(obj), source=source)
+                          final_error=dict(final_error), stats=dict(stats), object=dict(obj), source=source,
+                          time=time)
+
+
+def _rotations(q: np.ndarray, bad) -> np.ndarray:
+    """Rotation matrices of the quaternions (m, 4), each of length 1 (to 1e-4: files written with
+    six significant digits pass; a quaternion meant as another rotation does not)."""
+    from .kinematics.pose import quaternion_to_matrix
+    norms = np.linalg.norm(q, axis=1)
+    off = np.flatnonzero(np.abs(norms - 1.0) > 1e-4)
+    if off.size:
+        raise bad(f"samples' 'quaternion' must have length 1: sample {off[0]} has length {norms[off[0]]:.6g}")
+    return quaternion_to_matrix(q, field="samples.quaternion")
+
+
+def _read_csv(source: str, bad) -> TrajectoryData:
+    """A CSV trajectory (see :func:`read_trajectory`)."""
+    try:
+        with open(source, encoding="utf-8", newline="") as handle:
+            rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
+    except FileNotFoundError:
+        raise bad("no such file") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise bad(f"cannot read the file as CSV ({type(exc).__name__}: {exc})") from None
+    if not rows:
+        raise bad("empty: expected a header line " + ",".join(CSV_COLUMNS) + " and samples")
+    header = [cell.strip().lower() for cell in rows[0]]
+    missing = [name for name in CSV_COLUMNS[1:] if name not in header]
+    if missing:
+        raise bad(f"the header line {','.join(header)!r} lacks the column(s) {', '.join(missing)} "
+                  f"(expected {','.join(CSV_COLUMNS)})")
+    if len(rows) < 2:
+        raise bad("no samples")
+    try:
+        table = np.array([[float(cell) for cell in row] for row in rows[1:]], dtype=float)
+    except ValueError as exc:
+        raise bad(f"every sample line must hold numbers ({exc})") from None
+    if table.ndim != 2 or table.shape[1] != len(header):
+        widths = {len(row) for row in rows[1:]}
+        raise bad(f"every sample line needs {len(header)} values, as the header has (found {sorted(widths)})")
+    if not np.all(np.isfinite(table)):
+        line = 2 + int(np.flatnonzero(~np.all(np.isfinite(table), axis=1))[0])
+        raise bad(f"non-finite value on line {line}")
+    col = {name: table[:, header.index(name)] for name in CSV_COLUMNS if name in header}
+    t = np.column_stack([col["x"], col["y"], col["z"]])
+    q = np.column_stack([col["qx"], col["qy"], col["qz"], col["qw"]])
+    return TrajectoryData(s=None, R=_rotations(q, bad), t=t, contact=None, u=None, psi=None,
+                          segments=np.zeros((0, 2)), status=None, source=source, time=col.get("t"))

@@ -92,11 +92,17 @@ class _Traj:
         return q, -self.R[:, 2, :]
 
 
-def _as_traj(trajectory) -> _Traj:
-    from .trajectory import TrajectoryData, object_description, read_trajectory
+def _as_traj(trajectory, task=None) -> _Traj:
+    from .trajectory import TrajectoryData, object_description, read_trajectory, surface_from_description
 
     if isinstance(trajectory, (str, os.PathLike)):
         trajectory = read_trajectory(trajectory)
+    if isinstance(trajectory, TrajectoryData) and trajectory.contact is None:  # made elsewhere: poses only
+        surface = task.surface if task is not None else surface_from_description(trajectory.object)
+        if surface is None:
+            raise InvalidInputError("task", None, "needed to find the contacts of a trajectory of poses alone: "
+                                                  "give the task it was made for")
+        trajectory = trajectory.with_contacts(surface)
     if isinstance(trajectory, TrajectoryData):
         return _Traj(trajectory.s, trajectory.R, trajectory.t, trajectory.contact, trajectory.status,
                      trajectory.final_error, trajectory.stats, trajectory.object, trajectory.source)
@@ -118,16 +124,12 @@ def _surface_of(task, traj: _Traj):
         return task.surface
     if traj.surface is not None:
         return traj.surface
-    from .geometry.surface import Ellipsoid, Sphere
+    from .trajectory import surface_from_description
 
     obj = traj.object
-    try:
-        if obj.get("shape") == "sphere":
-            return Sphere(float(obj["radius"]))
-        if obj.get("shape") == "ellipsoid":
-            return Ellipsoid(tuple(float(a) for a in obj["semi_axes"]))
-    except (KeyError, TypeError, ValueError):
-        pass
+    surface = surface_from_description(obj)
+    if surface is not None:
+        return surface
     raise InvalidInputError("task", None, f"needed to draw this object ({obj.get('shape', 'unknown shape')}): "
                                           "give the task it was planned for")
 
@@ -499,7 +501,8 @@ def _scene(task, traj: _Traj) -> _Scene:
             ztop = max(ztop, min(1.08 * max(tops), 2.2 * body_top))
     zlim = (-0.08 * ztop, ztop)
 
-    name = Path(task.source).stem if task is not None and task.source not in ("", "<mapping>") else ""
+    # A source in angle brackets ("<mapping>", "<RollingSetup>") names no file: no title from it.
+    name = Path(task.source).stem if task is not None and task.source and not task.source.startswith("<") else ""
     if not name and traj.source:
         name = Path(traj.source).parent.name or Path(traj.source).stem
     return _Scene(surface, body, obstacles, bounds, traj, xlim, ylim, zlim, ceilings, footprints, start_pose,
@@ -765,7 +768,7 @@ def summary_figure(task, trajectory, *, instants: int = 9, width: float = 12.0):
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    traj = _as_traj(trajectory)
+    traj = _as_traj(trajectory, task)
     scene = _scene(task, traj)
     body = scene.body
     cmap = _cmap()
@@ -925,7 +928,7 @@ def animate(task, trajectory, path, *, fps: float = 20, frames: int | None = Non
         raise InvalidInputError("output", str(path), "mp4 needs ffmpeg, which is not installed; write .gif")
     if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
         raise InvalidInputError("fps", fps, "expected a positive number")
-    traj = _as_traj(trajectory)
+    traj = _as_traj(trajectory, task)
     n_frames = _frame_count(len(traj.s), fps, frames, duration)
     animation = _Animation(task, traj, n_frames, width=width, dpi=dpi)
 
@@ -1307,7 +1310,7 @@ def export_glb(task, trajectory, path, *, frames: int = 12, trace_points: int = 
     path = _check_suffix(path, SCENE_SUFFIXES, "a 3-D scene")
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
         raise InvalidInputError("frames", frames, "expected a positive integer")
-    traj = _as_traj(trajectory)
+    traj = _as_traj(trajectory, task)
     scene = _scene(task, traj)
     body = scene.body
     size = body.size

@@ -115,7 +115,10 @@ TABLE = {
     "size_cylinder_height_zero.yaml": bad("workspace.obstacles[1].height: expected a positive number", "(got 0.0)"),
     "size_mesh_scale_zero.yaml": bad("workspace.obstacles[0].scale: expected a positive number", "(got 0)"),
     # ---- quaternions, tolerances, bounds
-    "quaternion_zero_start.yaml": bad("start.orientation: quaternion of zero length", "(got [0.0, 0.0, 0.0, 0.0])"),
+    "quaternion_zero_start.yaml": bad("start.orientation: expected a unit quaternion [x, y, z, w] (its length is 0)",
+                                      "(got [0.0, 0.0, 0.0, 0.0])"),
+    "quaternion_not_unit_goal.yaml": bad("goal.orientation: expected a unit quaternion [x, y, z, w] (its length is 1.12801)",
+                                         "(got [0, 0, 0.68, 0.9])"),
     "tolerance_position_zero.yaml": bad("tolerance.position: expected a positive number", "(got 0)"),
     "tolerance_orientation_negative.yaml": bad("tolerance.orientation: expected a positive number", "(got -0.5)"),
     "bounds_x_reversed.yaml": bad("workspace.bounds.x: expected [lo, hi] with lo < hi", "(got [1.0, -1.0])"),

@@ -115,10 +115,12 @@ def test_chart_state_start_equals_the_physical_one(base):
 
 
 def test_yaml_conveniences(tmp_path):
-    """``1e-3`` is a number (YAML 1.1 would read a string), and quaternions need not be unit."""
+    """``1e-3`` is a number (YAML 1.1 would read a string); a quaternion's length may differ
+    from 1 by rounding (1e-4), but one of another length is refused (see test_bad_tasks):
+    normalising it could plan to another orientation than the one meant."""
     text = EXAMPLE.replace("{type: mesh, file: rock.stl, position: [0.3, 0.0, 0.0], yaw: 0.5}",
                            "{type: cylinder, center: [0.9, -0.2, 0.1], radius: 0.02, height: 0.2, name: post}")
-    text = text.replace("position: 1.0e-3", "position: 2e-3").replace("[0, 0, 0, 1]", "[0, 0, 0, 3]")
+    text = text.replace("position: 1.0e-3", "position: 2e-3").replace("[0, 0, 0, 1]", "[0, 0, 0, 1.00005]")
     (tmp_path / "t.yaml").write_text(text)
     task = load_task(tmp_path / "t.yaml")
     assert task.tolerance.position == 2e-3
@@ -212,7 +214,8 @@ BAD_MAPPINGS = [
      ["workspace.obstacles[1].radius: expected a positive number", "0.0"]),
     (_set("workspace.obstacles[1]", {"type": "cylinder", "center": [0.9, 0, 0.1], "radius": 0.1, "height": 0.1,
                                      "axis": [0, 0, 1], "tilt": 0.2}), ["workspace.obstacles[1].axis: give either"]),
-    (_set("goal.orientation", [0, 0, 0, 0]), ["goal.orientation: quaternion of zero length", "[0.0, 0.0, 0.0, 0.0]"]),
+    (_set("goal.orientation", [0, 0, 0, 0]), ["goal.orientation: expected a unit quaternion", "(its length is 0)",
+                                              "[0, 0, 0, 0]"]),
     (_set("tolerance.position", 0.0), ["tolerance.position: expected a positive number", "0.0"]),
     (_set("tolerance.orientation", -1e-3), ["tolerance.orientation: expected a positive number", "-0.001"]),
     (_set("workspace.bounds.x", [1.5, -0.3]), ["workspace.bounds.x: expected [lo, hi] with lo < hi", "[1.5, -0.3]"]),

@@ -119,7 +119,9 @@ def test_read_trajectory_keeps_arc_curvatures(tmp_path, ball_scene):
     ({"sample0": {"psi": float("nan")}}, "'psi' has non-finite values"),
     ({"sample0": {"contact": ["a", 0.0]}}, "'contact' must be a list of 2 numbers"),
     ({"sample0": {"s": [1.0]}}, "'s' must be a number"),
-    ({"sample0": {"quaternion": [0.0, 0.0, 0.0, 0.0]}}, "zero-length quaternion"),
+    ({"sample0": {"quaternion": [0.0, 0.0, 0.0, 0.0]}}, "must have length 1: sample 0 has length 0"),
+    ({"sample0": {"quaternion": [0.0, 0.0, 0.68, 0.9]}}, "must have length 1: sample 0 has length 1.128"),
+    ({"drop": "u"}, "some samples have 'u' and some not"),
     ({"segments": [{"heading": 1.0}]}, "heading and a length"),
     ({"stats": [1]}, "'stats' must be a JSON object"),
 ])

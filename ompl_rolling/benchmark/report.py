@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import defaultdict
 from pathlib import Path
@@ -147,16 +148,22 @@ def _plots(records: list[dict], folder: Path) -> list[str]:
     fig.axes[0].legend(fontsize="small")
     names.append(save_figure_atomic(fig, folder / "success_vs_time.png", dpi=100).name)
 
-    # Final errors of every run that produced a motion, per planner (log scale).
+    # Final errors of every run that produced a motion, per planner (log scale); a marker per task.
     fig = Figure(figsize=(11, 4), layout="constrained")
+    markers = dict(zip(groups, itertools.cycle("os^vDPX*h<>p")))
     for k, (key, label) in enumerate((("position_error", "final position error (m)"),
                                       ("orientation_error", "final orientation error (rad)"))):
         ax = fig.add_subplot(1, 2, k + 1)
         for i, p in enumerate(planners):
-            values = [r[key] for r in records if r["planner"] == p and r[key] is not None and r["status"] != "none"]
-            values = np.maximum(values, 1e-12)
-            jitter = np.random.default_rng(i).uniform(-0.2, 0.2, len(values))  # fixed: the plot is reproducible
-            ax.scatter(i + jitter, values, s=8, color=colors[p], alpha=0.6)
+            for j, g in enumerate(groups):
+                values = [r[key] for r in records if r["planner"] == p and r["group"] == g and r[key] is not None
+                          and r["status"] != "none"]
+                values = np.maximum(values, 1e-12)
+                jitter = np.random.default_rng(i * len(groups) + j).uniform(-0.2, 0.2, len(values))  # reproducible
+                ax.scatter(i + jitter, values, s=10, color=colors[p], marker=markers[g], alpha=0.6)
+        if k == 0:
+            for g in groups:
+                ax.scatter([], [], s=14, color="0.4", marker=markers[g], label=g)
         ax.axhline(1e-3, color="k", ls="--", lw=0.8, label="1e-3, the suite's tolerance")
         ax.set(yscale="log", ylabel=label, xticks=range(len(planners)))
         ax.set_xticklabels(planners, rotation=30, ha="right", fontsize="small")

@@ -94,7 +94,9 @@ def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: 
     cost_from_start, before = dijkstra(graph(d_start), directed=False, indices=s, return_predecessors=True)
     cost_to_goal, after = dijkstra(graph(d_goal), directed=False, indices=g, return_predecessors=True)
     density = np.maximum(d_start, d_goal)
-    turn = np.where(np.isfinite(density), rotation_between(surface, start, goal) * size * density, math.inf)
+    turn = np.full(len(points), math.inf)
+    free = np.isfinite(density)
+    turn[free] = rotation_between(surface, start, goal) * size * density[free]
     total = cost_from_start + cost_to_goal + turn
     if not np.isfinite(total).any():
         return None

@@ -188,10 +188,13 @@ class Check:
     detail: str = ""
     index: int | None = None
 
-    def line(self) -> str:
-        """One line: name, status, value, limit, index and detail."""
+    def line(self, s=None) -> str:
+        """One line: name, status, value, limit, index (with its arc length, from the samples'
+        arc lengths ``s`` when given) and detail."""
         status = "ok  " if self.passed else "FAIL"
-        where = "" if self.index is None else f" at {self.index}"
+        where = "" if self.index is None else f" at sample {self.index}"
+        if self.index is not None and s is not None and 0 <= self.index < len(s):
+            where += f" (s = {float(s[self.index]):.4f} m)"
         return f"{status} {self.name}: {self.value:.3e} (limit {self.limit:.3e}){where}; {self.detail}"
 
 
@@ -214,7 +217,12 @@ class VerificationReport:
     @property
     def failures(self) -> list[str]:
         """One line per failed check, naming it, its value and its limit."""
-        return [c.line()[5:] for c in self.checks if not c.passed]
+        return self.failures_at()
+
+    def failures_at(self, s=None) -> list[str]:
+        """:attr:`failures`, where each says the arc length (m) of its sample when ``s`` (the
+        samples' arc lengths) is given."""
+        return [c.line(s)[5:] for c in self.checks if not c.passed]
 
     def __getitem__(self, name: str) -> Check:
         for c in self.checks:
@@ -225,15 +233,16 @@ class VerificationReport:
     def __contains__(self, name: object) -> bool:
         return any(c.name == name for c in self.checks)
 
-    def summary(self) -> str:
-        """Short multi-line text: verdict, then one line per check."""
+    def summary(self, s=None) -> str:
+        """Short multi-line text: verdict, then one line per check (with the arc length of
+        the sample it names, given the samples' arc lengths ``s``)."""
         n_fail = sum(not c.passed for c in self.checks)
         head = (
             f"trajectory verification: OK ({len(self.checks)} checks)"
             if n_fail == 0
             else f"trajectory verification: {n_fail} of {len(self.checks)} checks FAILED"
         )
-        return "\n".join([head] + ["  " + c.line() for c in self.checks])
+        return "\n".join([head] + ["  " + c.line(s) for c in self.checks])
 
 
 # --------------------------------------------------------------------------- validation
