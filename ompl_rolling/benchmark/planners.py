@@ -8,8 +8,8 @@ in ``planner.result``:
 - ``LocalLocal-pair``: this package's planner as it comes (direct connection, route,
   loops sized by the free space, pair quanta, anytime shortening);
 - ``LocalLocal-quadrilateral``: the first release's planner: the local-local steering alone
-  (geodesic quadrilaterals of a fixed size, pair quanta; no direct connection, route or
-  shortening);
+  along the global planner's γ (geodesic quadrilaterals of a fixed size, pair quanta; no direct
+  connection, route, roomy γ or shortening);
 - ``LocalLocal-commutator``: the same with the paper's commutator quanta;
 - ``Continuation``: the same iterative scheme with a continuation (Newton) local step
   in place of Steps 1–3 (the baseline of the first release, also without the new stages);
@@ -26,9 +26,9 @@ import dataclasses
 from ..errors import InvalidInputError
 
 
-#: The first release's planner: the steering along γ alone, and its loops (``size_loops``
-#: False also keeps its reach along γ: one neighbourhood).
-_STEERING_ONLY = dict(direct=False, route=False, optimize=False)
+#: The first release's planner: the steering along the global planner's γ alone, and its loops
+#: (``size_loops`` False also keeps its reach along γ: one neighbourhood).
+_STEERING_ONLY = dict(direct=False, route=False, roomy_gamma=False, optimize=False)
 _FIXED_QUADRILATERALS = dict(loops="quadrilateral", size_loops=False)
 
 

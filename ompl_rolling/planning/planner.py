@@ -152,6 +152,9 @@ class RollingPlannerOptions:
     route : before steering along γ, roll along its plane route and turn the body where
         there is room (:func:`~.route.plan_along_route`), along up to three γ while the
         stage's work budget lasts; steer along the last when that fails.
+    roomy_gamma : when no route is rolled, steer along a γ through the roomiest places that
+        turns the body in one place (:func:`~.roomy_path.roomy_path`) rather than the global
+        planner's, when the grid has one.
     connection : options of the direct search and of the turn along a route.
     optimize : once an exact plan exists, shorten it while the work budget
         (``shortcut.max_rolls``) and the time last, or until the problem definition's
@@ -175,6 +178,7 @@ class RollingPlannerOptions:
     sparse_solution_path: bool = False
     direct: bool = True
     route: bool = True
+    roomy_gamma: bool = True
     connection: ConnectionOptions = ConnectionOptions(max_rolls=6000)
     optimize: bool = True
     shortcut: ShortcutOptions = ShortcutOptions()
@@ -366,7 +370,7 @@ class RollingPlanner(PlanResultPlanner):
                     if ompl_path is not None:
                         ompl_path.add_plan(routed)
                     break
-            if replans == 0:
+            if replans == 0 and opts.roomy_gamma:
                 roomy = roomy_path(problem.surface, problem.world, current, problem.goal,
                                    self.si.getStateValidityChecker().clearance_margin)
                 if roomy is not None:
@@ -592,6 +596,7 @@ def _roadmap_path(planner, si, start, goal, valid: dict):
                 rows.append(end)
                 cols.append(int(i))
                 weights.append(float(distances[i]))
+    # (+1e-300: a sparse matrix drops zero entries, and an edge of length 0 is still an edge.)
     graph = coo_matrix((np.asarray(weights) + 1e-300, (rows, cols)), shape=(n + 2, n + 2)).tocsr()
     cost, before = dijkstra(graph, directed=False, indices=n, return_predecessors=True)
     if not math.isfinite(cost[n + 1]):
