@@ -48,6 +48,7 @@ def _info(args) -> int:
 
 
 def _plan(args) -> int:
+    import dataclasses
     import math
     import os
 
@@ -60,9 +61,14 @@ def _plan(args) -> int:
         raise InvalidInputError("--time", args.time, "expected a finite number of seconds > 0")
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         raise InvalidInputError("--seed", args.seed, "expected an integer from 0 to 2**64 - 1")
+    if args.max_step is not None and not (math.isfinite(args.max_step) and args.max_step > 0):
+        raise InvalidInputError("--max-step", args.max_step, "expected a positive length in metres")
+    from .trajectory import TRAJECTORY_SUFFIXES, trajectory_stem, trajectory_suffix
     from .visualize import FIGURE_SUFFIXES
 
-    figure = None if args.no_figure else (args.figure or args.out.with_name(args.out.stem + ".summary.png"))
+    if trajectory_suffix(args.out) is None:
+        raise InvalidInputError("--out", str(args.out), f"expected a trajectory file: {', '.join(TRAJECTORY_SUFFIXES)}")
+    figure = None if args.no_figure else (args.figure or Path(str(trajectory_stem(args.out)) + ".summary.png"))
     if figure is not None and figure.suffix.lower() not in FIGURE_SUFFIXES:
         raise InvalidInputError("--figure", str(figure), f"expected {', '.join(FIGURE_SUFFIXES)} "
                                 "(animations: ompl-rolling animate)")
@@ -88,6 +94,8 @@ def _plan(args) -> int:
         check_global_planner(args.planner, "--planner")
     ensure_warm(quiet=args.quiet or args.json)
     task = load_task(args.task)
+    if args.max_step is not None:  # the samples' spacing: the task's, or at most the format's 1 mm
+        task = dataclasses.replace(task, planner=dataclasses.replace(task.planner, max_step=args.max_step))
     time_limit = args.time if args.time is not None else task.planner.time
     seed = args.seed if args.seed is not None else task.planner.seed
     global_planner = args.planner or task.planner.global_planner
@@ -287,7 +295,10 @@ def build_parser() -> argparse.ArgumentParser:
     info.set_defaults(run=_info)
     plan = sub.add_parser("plan", help="plan a task file and write the trajectory")
     plan.add_argument("task", type=Path, help="task file (YAML)")
-    plan.add_argument("--out", type=Path, required=True, help="trajectory file to write (JSON)")
+    plan.add_argument("--out", type=Path, required=True,
+                      help="trajectory file to write: .json, .json.gz (compressed) or .npz (numpy arrays)")
+    plan.add_argument("--max-step", type=float, metavar="M",
+                      help="spacing of the samples (m; default: the task's, else dense and at most 1 mm)")
     plan.add_argument("--time", type=float, help="time limit in seconds (default: the task's)")
     plan.add_argument("--seed", type=int, help="random seed (default: the task's)")
     plan.add_argument("--planner", help="OMPL global planner (default: the task's; see `ompl-rolling info`)")

@@ -1,12 +1,16 @@
-"""Rolled trajectories as JSON documents (format ``ompl_rolling/trajectory-1``), written atomically."""
+"""Rolled trajectories as documents (format ``ompl_rolling/trajectory-1``): JSON, gzip-compressed
+JSON or numpy arrays, written atomically; and trajectories made elsewhere read back (CSV too)."""
 
 from __future__ import annotations
 
 import csv
+import gzip
+import io
 import json
 import math
 import os
 import tempfile
+import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -115,8 +119,51 @@ def write_json_atomic(document: dict, destination) -> Path:
     return write_text_atomic(json.dumps(document, separators=(",", ":")), destination)
 
 
+#: Trajectory file kinds, by suffix: JSON, gzip-compressed JSON, numpy arrays (``.npz``).
+TRAJECTORY_SUFFIXES = (".json", ".json.gz", ".npz")
+#: The columns of an ``.npz`` trajectory (each an array with a row per sample).
+NPZ_COLUMNS = ("s", "position", "quaternion", "contact", "u", "psi")
+
+
+def trajectory_suffix(path) -> str | None:
+    """The trajectory kind of ``path`` (one of :data:`TRAJECTORY_SUFFIXES`), or None."""
+    name = Path(path).name.lower()
+    return next((suffix for suffix in sorted(TRAJECTORY_SUFFIXES, key=len, reverse=True) if name.endswith(suffix)),
+                None)
+
+
+def trajectory_stem(path) -> Path:
+    """``path`` without its trajectory suffix (``out/plan.json.gz`` → ``out/plan``)."""
+    path = Path(path)
+    suffix = trajectory_suffix(path) or path.suffix
+    return path.with_name(path.name[:len(path.name) - len(suffix)] if suffix else path.name)
+
+
+def write_trajectory(document: dict, destination) -> Path:
+    """Write a trajectory document atomically, in the kind its suffix names: ``.json``,
+    ``.json.gz`` (the same JSON, gzip-compressed) or ``.npz`` (numpy arrays: the columns
+    :data:`NPZ_COLUMNS`, and ``document``, the rest of the document as JSON text)."""
+    kind = trajectory_suffix(destination)
+    if kind == ".json.gz":
+        text = json.dumps(document, separators=(",", ":")).encode()
+        return write_bytes_atomic(gzip.compress(text, compresslevel=6, mtime=0), destination)
+    if kind == ".npz":
+        samples = document["samples"]
+        arrays = {key: np.array([sample[key] for sample in samples], dtype=float) for key in NPZ_COLUMNS}
+        rest = {k: v for k, v in document.items() if k != "samples"}
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, document=np.array(json.dumps(rest, separators=(",", ":"))), **arrays)
+        return write_bytes_atomic(buffer.getvalue(), destination)
+    return write_json_atomic(document, destination)
+
+
 def write_text_atomic(text: str, destination) -> Path:
     """Write text the same way: to a temporary file beside ``destination``, then rename."""
+    return write_bytes_atomic(text.encode(), destination)
+
+
+def write_bytes_atomic(data: bytes, destination) -> Path:
+    """Write bytes to a temporary file beside ``destination``, then rename it into place."""
     destination = Path(destination)
     destination.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=destination.name + ".", suffix=".tmp", dir=destination.parent)
@@ -124,8 +171,8 @@ def write_text_atomic(text: str, destination) -> Path:
         umask = os.umask(0)
         os.umask(umask)
         os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes it private; a result file is not
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, destination)
@@ -244,14 +291,19 @@ def read_trajectory(path) -> TrajectoryData:
 
     if Path(source).suffix.lower() == ".csv":
         return _read_csv(source, bad)
+    kind = trajectory_suffix(source)
     try:
-        with open(source, encoding="utf-8") as handle:
-            document = json.load(handle)
+        if kind == ".npz":
+            document = _npz_document(source, bad)
+        else:
+            with (gzip.open(source, "rt", encoding="utf-8") if kind == ".json.gz"
+                  else open(source, encoding="utf-8")) as handle:
+                document = json.load(handle)
     except FileNotFoundError:
         raise bad("no such file") from None
     except json.JSONDecodeError as exc:
         raise bad(f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except (OSError, EOFError, UnicodeDecodeError, zipfile.BadZipFile, ValueError) as exc:
         raise bad(f"cannot read the file ({type(exc).__name__}: {exc})") from None
     except RecursionError:
         raise bad("not a trajectory file: JSON nested too deeply") from None
@@ -330,6 +382,24 @@ def read_trajectory(path) -> TrajectoryData:
     return TrajectoryData(s=s, R=R, t=t, contact=contact, u=u, psi=psi, segments=segments, status=status,
                           final_error=dict(final_error), stats=dict(stats), object=dict(obj), source=source,
                           time=time)
+
+
+def _npz_document(source: str, bad) -> dict:
+    """The trajectory document of an ``.npz`` file (see :func:`write_trajectory`), its samples
+    rebuilt from the arrays (a sample has the columns the file has)."""
+    with np.load(source, allow_pickle=False) as arrays:
+        if "document" not in arrays.files:
+            raise bad("not a trajectory file: an .npz trajectory has a 'document' entry")
+        document = json.loads(str(arrays["document"]))
+        if not isinstance(document, dict):
+            raise bad("not a trajectory file: its 'document' is not a JSON object")
+        columns = {key: arrays[key] for key in NPZ_COLUMNS + ("t",) if key in arrays.files}
+    lengths = {len(v) for v in columns.values()}
+    if len(lengths) > 1:
+        raise bad(f"the arrays have different lengths: { {k: len(v) for k, v in columns.items()} }")
+    n = lengths.pop() if lengths else 0
+    document["samples"] = [{key: (values[i].tolist()) for key, values in columns.items()} for i in range(n)]
+    return document
 
 
 def _rotations(q: np.ndarray, bad) -> np.ndarray:

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import free_ball_task
 from ompl_rolling.cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -130,6 +131,44 @@ def test_cli_verifies_a_plan_in_free_space(tmp_path):
     out = tmp_path / "traj.json"
     assert cli_main(["plan", str(task), "--out", str(out), "--quiet"]) == 0
     assert cli_main(["verify", str(out), "--task", str(task), "--quiet"]) == 0
+    assert (tmp_path / "traj.summary.png").exists()
+
+
+def test_trajectory_files_by_suffix_read_back_alike(tmp_path):
+    """.json, .json.gz and .npz hold the same trajectory; every command reads each; --max-step
+    thins the samples."""
+    from ompl_rolling.trajectory import read_trajectory
+    task = tmp_path / "free.yaml"
+    task.write_text(free_ball_task([0.3, 0.1], seed=2))
+    files = [tmp_path / name for name in ("t.json", "t.json.gz", "t.npz")]
+    for out in files:
+        assert cli_main(["plan", str(task), "--out", str(out), "--quiet"]) == 0
+        assert cli_main(["verify", str(out), "--task", str(task), "--quiet"]) == 0
+    assert (tmp_path / "t.summary.png").exists() and not (tmp_path / "t.json.summary.png").exists()
+    plain, packed, arrays = (read_trajectory(f) for f in files)
+    for other in (packed, arrays):
+        for key in ("s", "R", "t", "contact", "u", "psi"):
+            np.testing.assert_array_equal(getattr(other, key), getattr(plain, key))
+        assert other.stats.keys() == plain.stats.keys() and other.status == plain.status
+        assert other.object == plain.object and other.stats["rolled_length"] == plain.stats["rolled_length"]
+        np.testing.assert_array_equal(other.segments, plain.segments)
+    assert files[1].stat().st_size < 0.5 * files[0].stat().st_size
+    assert cli_main(["animate", str(files[2]), "-o", str(tmp_path / "t.png"), "--quiet"]) == 0
+    coarse = tmp_path / "coarse.json.gz"
+    assert cli_main(["plan", str(task), "--out", str(coarse), "--max-step", "0.005", "--no-figure", "--quiet"]) == 0
+    thinned = read_trajectory(coarse)
+    assert np.max(np.diff(thinned.s)) <= 0.005 + 1e-12 and len(thinned) < 0.5 * len(plain)
+    assert np.max(np.diff(plain.s)) <= 1e-3 + 1e-12  # the format's 1 mm by default
+
+
+def test_plan_refuses_an_unknown_trajectory_suffix(tmp_path, capsys):
+    task = tmp_path / "free.yaml"
+    task.write_text(free_ball_task([0.3, 0.1], seed=2))
+    assert cli_main(["plan", str(task), "--out", str(tmp_path / "t.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and ".json, .json.gz, .npz" in err and len(err.strip().splitlines()) == 1
+    assert cli_main(["plan", str(task), "--out", str(tmp_path / "t.json"), "--max-step", "0"]) == 2
+    assert "--max-step" in capsys.readouterr().err
 
 
 def test_simple_setup_example_plans_verifies_and_draws(tmp_path, capsys):

@@ -167,6 +167,7 @@ def test_the_global_planner_runs_only_where_the_straight_segment_is_blocked(bloc
     plan = setup.solve(time=30.0, seed=4)
     check(plan, free)
     assert plan.stats["global_planner_used"] == "none" and plan.stats["direct"]["found"]
+    assert plan.stats["direct"]["stopped_by"] == "connection found"
     assert plan.stats["global_time"] == 0.0
     # Without a global time RRT* stops at its first exact γ: well inside its limit.
     setup = RollingSetup(ball, world)
@@ -175,6 +176,7 @@ def test_the_global_planner_runs_only_where_the_straight_segment_is_blocked(bloc
     plan = setup.solve(time=30.0, seed=4)
     check(plan, world)
     assert plan.stats["global_planner_used"] == "RRTstar" and plan.stats["global_time"] < 1.0
+    assert plan.stats["route"]["stopped_by"] == "route found"  # a ball rolls along γ's route
 
 
 def test_unknown_global_planner_is_named():

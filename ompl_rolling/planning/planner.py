@@ -309,7 +309,10 @@ class RollingPlanner(PlanResultPlanner):
                                       max_step=self._max_step())
         found, rolls = shortest_connection(problem.surface, problem.world, problem.start, problem.goal, options,
                                            should_stop=should_stop)
-        stats["direct"] = {"found": found is not None, "rolls": rolls, "time": time.perf_counter() - t0}
+        stopped_by = ("connection found" if found is not None else "time limit" if should_stop() else
+                      "work budget" if rolls >= options.max_rolls else "candidates tried")
+        stats["direct"] = {"found": found is not None, "rolls": rolls, "stopped_by": stopped_by,
+                           "time": time.perf_counter() - t0}
         if found is None or not problem.reached(found.path.final_state):
             return None
         return plan_of_path(problem.surface, problem.start, problem.goal, tolerance, found.segments, found.path,
@@ -353,8 +356,11 @@ class RollingPlanner(PlanResultPlanner):
                     routed, spent = self._along_route(route_gamma, tolerance, should_stop, stats)
                     route_rolls, attempts = route_rolls + spent, attempts + 1
                     stats["route"].update(rolls=route_rolls, attempts=attempts)
-                    if routed is not None or route_rolls >= _ROUTE_ROLLS or attempts == _ROUTE_ATTEMPTS \
-                            or should_stop():
+                    ended = ("route found" if routed is not None else "time limit" if should_stop() else
+                             "work budget" if route_rolls >= _ROUTE_ROLLS else
+                             "attempts" if attempts == _ROUTE_ATTEMPTS else None)
+                    if ended is not None:
+                        stats["route"]["stopped_by"] = ended
                         break
                     t0 = time.perf_counter()
                     # Another γ than the straight segment (a route along it failed): the first
@@ -363,6 +369,7 @@ class RollingPlanner(PlanResultPlanner):
                                                               try_straight=False)
                     global_time += time.perf_counter() - t0
                     if retry is None or not retry_exact:
+                        stats["route"]["stopped_by"] = "no other γ"
                         break
                     route_gamma = retry
                 if routed is not None:

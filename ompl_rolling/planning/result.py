@@ -76,14 +76,15 @@ class RollingPlan:
                                    reason=self.reason, stats=jsonable(self.stats))
 
     def save(self, path):
-        """Write the trajectory file (JSON, atomically); returns its path."""
+        """Write the trajectory file atomically, JSON, ``.json.gz`` or ``.npz`` by the suffix
+        (:func:`~ompl_rolling.trajectory.write_trajectory`); returns its path."""
         import gc
 
-        from ..trajectory import write_json_atomic
+        from ..trajectory import write_trajectory
         enabled = gc.isenabled()
         gc.disable()  # a dict per sample (acyclic) would set off full collections of numba's large heap: seconds
         try:
-            return write_json_atomic(self.document(), path)
+            return write_trajectory(self.document(), path)
         finally:
             if enabled:
                 gc.enable()
