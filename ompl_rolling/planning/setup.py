@@ -114,12 +114,13 @@ class RollingSetup:
                     neighbourhood: float | None = None, mode: str = "tuned", quanta: str = "pair",
                     max_step: float | None = None, max_replans: int = 3, local_method: str = "local-local",
                     loops: str = "lobe", size_loops: bool = True, direct: bool = True, route: bool = True,
-                    optimize: bool = True) -> None:
+                    roomy_gamma: bool = True, optimize: bool = True) -> None:
         """Choose the global planner by name and the local steering's parameters
         (``local_method``: ``"local-local"`` or the ``"continuation"`` baseline; ``loops``:
         ``"lobe"`` or ``"quadrilateral"``, sized by the free space unless ``size_loops`` is
         False); ``direct``: look for a direct connection first; ``route``: roll along γ's
-        route and turn where there is room before steering; ``optimize``: shorten the first
+        route and turn where there is room before steering; ``roomy_gamma``: where no route
+        rolls, steer along a γ through the roomiest places, turning in one; ``optimize``: shorten the first
         exact plan; ``global_iterations``, ``global_optimize``, ``global_time``: the global
         planner's work budget, whether an anytime one spends it improving γ, and its time
         limit (see :class:`~.planner.RollingPlannerOptions`)."""
@@ -132,7 +133,7 @@ class RollingSetup:
                                              if global_iterations is None else global_iterations,
                                              global_optimize=global_optimize,
                                              steering=steering, max_replans=max_replans, direct=direct,
-                                             route=route, optimize=optimize)
+                                             route=route, roomy_gamma=roomy_gamma, optimize=optimize)
         self.planner = None
 
     def make_planner(self) -> RollingPlanner:
