@@ -72,8 +72,6 @@ def _plan(args) -> int:
     if figure is not None and figure.suffix.lower() not in FIGURE_SUFFIXES:
         raise InvalidInputError("--figure", str(figure), f"expected {', '.join(FIGURE_SUFFIXES)} "
                                 "(animations: ompl-rolling animate)")
-    if figure is not None and figure.resolve() == args.out.resolve():
-        raise InvalidInputError("--figure", str(figure), "is the trajectory file (--out)")
     for field, out in (("--out", args.out), ("--figure", figure)):
         if out is None:
             continue

@@ -229,10 +229,10 @@ def test_custom_surface_example_plans_exactly_and_verifies(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--figure", "x.gif"], "--figure: expected .png, .svg, .pdf (animations: ompl-rolling animate)"),
-    (["--figure", "{out}"], "--figure: is the trajectory file (--out)"),
+    (["--figure", "{out}"], "--figure: expected .png, .svg, .pdf"),  # the trajectory file is no picture
 ])
 def test_cli_plan_refuses_a_bad_figure_before_planning(argv, message, tmp_path, capsys):
-    out = tmp_path / "t.png"
+    out = tmp_path / "t.json"
     argv = [a.replace("{out}", str(out)) for a in argv]
     assert cli_main(["plan", str(ROOT / "configs" / "corridor.yaml"), "--out", str(out), *argv]) == 2
     err = capsys.readouterr().err
