@@ -379,7 +379,7 @@ class RollingPlanner(PlanResultPlanner):
                     break
             if replans == 0 and opts.roomy_gamma:
                 roomy = roomy_path(problem.surface, problem.world, current, problem.goal,
-                                   self.si.getStateValidityChecker().clearance_margin)
+                                   self.si.getStateValidityChecker().clearance_margin, should_stop)
                 if roomy is not None:
                     gamma = roomy
             outcome = steer_along(problem.surface, problem.world, gamma, current, problem.goal, tolerance,

@@ -24,6 +24,7 @@ alone: no sampling, no time.
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -40,9 +41,15 @@ _TURN_STATES = 16
 _NEIGHBOURS = ((1, 0), (0, 1), (1, 1), (1, -1))
 
 
-def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: float) -> list | None:
+class _Stopped(Exception):
+    """should_stop() said so while the grid was measured."""
+
+
+def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: float,
+               should_stop: Callable[[], bool] = lambda: False) -> list | None:
     """γ from ``start`` to ``goal`` through the roomiest places, turning at one (see the
-    module), as a list of states; None if the grid has no free path in either orientation."""
+    module), as a list of states; None if the grid has no free path in either orientation, or
+    when ``should_stop()`` (polled every row of the grid: a time limit, Ctrl-C) says so."""
     bounds = world.bounds
     if bounds is None:
         return None
@@ -63,6 +70,8 @@ def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: 
         offset = state_to_pose(surface, state.u, np.zeros(2), state.psi)[1]
         out = np.empty(len(points))
         for i, p in enumerate(points):
+            if i % ny == 0 and should_stop():
+                raise _Stopped
             clearance, room = world.clearance_and_room(R, offset + np.array([p[0], p[1], 0.0]))
             room = min(room, to_bounds[i], size)
             out[i] = (size / room) ** 2 if clearance > margin and room > 0 else math.inf
@@ -87,7 +96,10 @@ def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: 
     def nearest(x) -> int:
         return int(np.argmin(np.sum((points - np.asarray(x)) ** 2, axis=1)))
 
-    d_start, d_goal = density(start), density(goal)
+    try:
+        d_start, d_goal = density(start), density(goal)
+    except _Stopped:
+        return None
     s, g = nearest(start.x), nearest(goal.x)
     if not (math.isfinite(d_start[s]) and math.isfinite(d_goal[g])):
         return None
