@@ -76,7 +76,7 @@ import yaml
 
 from .errors import ChartDomainError, InvalidInputError, NumericalFailure, short_repr
 from .geometry.surface import Ellipsoid, Sphere, Surface
-from .kinematics.pose import contact_state, quaternion_to_matrix, state_to_pose
+from .kinematics.pose import UNIT_QUATERNION_TOLERANCE, contact_state, quaternion_to_matrix, state_to_pose
 from .kinematics.rolling import RollingState
 from .local.families import FAMILIES
 from .local.planner import MODES, QUANTA, default_neighbourhood
@@ -536,7 +536,7 @@ class _Parser:
         q = np.array(self.vec(f"{name}.orientation", m["orientation"], 4))
         contact = np.array(self.vec(f"{name}.contact", m["contact"], 2))
         norm = float(np.linalg.norm(q)) if np.all(np.isfinite(q)) else math.nan
-        if not abs(norm - 1.0) <= 1e-4:  # another rotation may be meant than its normalisation
+        if not abs(norm - 1.0) <= UNIT_QUATERNION_TOLERANCE:  # not normalised: another rotation may be meant
             raise self.error(f"{name}.orientation", m["orientation"],
                              f"expected a unit quaternion [x, y, z, w] (its length is {norm:.6g})")
         with self.under(""):  # quaternion_to_matrix names the field itself

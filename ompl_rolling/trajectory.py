@@ -115,8 +115,12 @@ def jsonable(value):
 def write_json_atomic(document: dict, destination) -> Path:
     """Write JSON to a temporary file beside ``destination``, then rename it into place,
     so that an interrupted run never leaves a truncated file."""
+    return write_text_atomic(_compact_json(document), destination)
+
+
+def _compact_json(value) -> str:
     # Compact: json's C encoder runs only without indent (indented, 10⁵ samples take seconds).
-    return write_text_atomic(json.dumps(document, separators=(",", ":")), destination)
+    return json.dumps(value, separators=(",", ":"))
 
 
 #: Trajectory file kinds, by suffix: JSON, gzip-compressed JSON, numpy arrays (``.npz``).
@@ -145,14 +149,14 @@ def write_trajectory(document: dict, destination) -> Path:
     :data:`NPZ_COLUMNS`, and ``document``, the rest of the document as JSON text)."""
     kind = trajectory_suffix(destination)
     if kind == ".json.gz":
-        text = json.dumps(document, separators=(",", ":")).encode()
-        return write_bytes_atomic(gzip.compress(text, compresslevel=6, mtime=0), destination)
+        return write_bytes_atomic(gzip.compress(_compact_json(document).encode(), compresslevel=6, mtime=0),
+                                  destination)
     if kind == ".npz":
         samples = document["samples"]
         arrays = {key: np.array([sample[key] for sample in samples], dtype=float) for key in NPZ_COLUMNS}
         rest = {k: v for k, v in document.items() if k != "samples"}
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, document=np.array(json.dumps(rest, separators=(",", ":"))), **arrays)
+        np.savez_compressed(buffer, document=np.array(_compact_json(rest)), **arrays)
         return write_bytes_atomic(buffer.getvalue(), destination)
     return write_json_atomic(document, destination)
 
@@ -403,11 +407,11 @@ def _npz_document(source: str, bad) -> dict:
 
 
 def _rotations(q: np.ndarray, bad) -> np.ndarray:
-    """Rotation matrices of the quaternions (m, 4), each of length 1 (to 1e-4: files written with
-    six significant digits pass; a quaternion meant as another rotation does not)."""
-    from .kinematics.pose import quaternion_to_matrix
+    """Rotation matrices of the quaternions (m, 4), each of length 1 (to
+    :data:`~ompl_rolling.kinematics.pose.UNIT_QUATERNION_TOLERANCE`)."""
+    from .kinematics.pose import UNIT_QUATERNION_TOLERANCE, quaternion_to_matrix
     norms = np.linalg.norm(q, axis=1)
-    off = np.flatnonzero(np.abs(norms - 1.0) > 1e-4)
+    off = np.flatnonzero(np.abs(norms - 1.0) > UNIT_QUATERNION_TOLERANCE)
     if off.size:
         raise bad(f"samples' 'quaternion' must have length 1: sample {off[0]} has length {norms[off[0]]:.6g}")
     return quaternion_to_matrix(q, field="samples.quaternion")

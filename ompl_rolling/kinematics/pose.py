@@ -76,6 +76,11 @@ def resting_translation(surface: Surface, R, contact) -> np.ndarray:
     return state_to_pose(surface, u, x, psi)[1]
 
 
+#: How far from 1 the length of a given quaternion may be: numbers written with six significant
+#: digits pass; a quaternion meant as another rotation than its normalisation does not.
+UNIT_QUATERNION_TOLERANCE = 1e-4
+
+
 def quaternion_to_matrix(q, field: str = "orientation") -> np.ndarray:
     """Rotation matrix of a quaternion (x, y, z, w), body to world; it is normalised."""
     q = np.asarray(q, dtype=float)

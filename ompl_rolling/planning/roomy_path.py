@@ -66,8 +66,7 @@ def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: 
 
     def density(state: RollingState) -> np.ndarray:
         """Cost per metre of each cell with the orientation of ``state`` (inf where invalid)."""
-        R, _ = state_to_pose(surface, state.u, state.x, state.psi)
-        offset = state_to_pose(surface, state.u, np.zeros(2), state.psi)[1]
+        R, offset = state_to_pose(surface, state.u, np.zeros(2), state.psi)  # the pose with the contact at 0
         out = np.empty(len(points))
         for i, p in enumerate(points):
             if i % ny == 0 and should_stop():
@@ -105,10 +104,10 @@ def roomy_path(surface, world, start: RollingState, goal: RollingState, margin: 
         return None
     cost_from_start, before = dijkstra(graph(d_start), directed=False, indices=s, return_predecessors=True)
     cost_to_goal, after = dijkstra(graph(d_goal), directed=False, indices=g, return_predecessors=True)
-    density = np.maximum(d_start, d_goal)
+    turning_density = np.maximum(d_start, d_goal)
     turn = np.full(len(points), math.inf)
-    free = np.isfinite(density)
-    turn[free] = rotation_between(surface, start, goal) * size * density[free]
+    free = np.isfinite(turning_density)
+    turn[free] = rotation_between(surface, start, goal) * size * turning_density[free]
     total = cost_from_start + cost_to_goal + turn
     if not np.isfinite(total).any():
         return None

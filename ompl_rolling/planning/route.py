@@ -206,4 +206,3 @@ def plan_along_route(surface: Surface, world, route: np.ndarray, start: RollingS
         turns.append(t)
         state, s = turn.path.final_state, t
     return None, rolls
-

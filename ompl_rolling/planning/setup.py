@@ -120,8 +120,8 @@ class RollingSetup:
         ``"lobe"`` or ``"quadrilateral"``, sized by the free space unless ``size_loops`` is
         False); ``direct``: look for a direct connection first; ``route``: roll along γ's
         route and turn where there is room before steering; ``roomy_gamma``: where no route
-        rolls, steer along a γ through the roomiest places, turning in one; ``optimize``: shorten the first
-        exact plan; ``global_iterations``, ``global_optimize``, ``global_time``: the global
+        rolls, steer along a γ through the roomiest places, turning in one; ``optimize``:
+        shorten the first exact plan; ``global_iterations``, ``global_optimize``, ``global_time``: the global
         planner's work budget, whether an anytime one spends it improving γ, and its time
         limit (see :class:`~.planner.RollingPlannerOptions`)."""
         steering = SteeringOptions(neighbourhood=neighbourhood or default_neighbourhood(self.surface),
