@@ -29,9 +29,10 @@ MARGIN = max(1.0, 0.1 * TIME_LIMIT)
 GOAL_CHECKS = {"goal_position", "goal_orientation"}
 SMALL_LOOPS = 0.03  # m, the neighbourhood of the local plans
 #: The first release's steering with small loops: quadrilaterals in a neighbourhood of 3 cm, no
-#: direct connection, no route, no shortening: slow enough for the time limits here.
+#: direct connection, no route, no roomy γ, no shortening: slow enough for the time limits here,
+#: with its first local plans at once.
 SLOW = {"neighbourhood": SMALL_LOOPS, "loops": "quadrilateral", "size_loops": False, "direct": False,
-        "route": False, "optimize": False}
+        "route": False, "roomy_gamma": False, "optimize": False}
 
 
 @pytest.fixture(scope="module")
