@@ -13,15 +13,16 @@ from .geometry.surface import ChartDomain, Ellipsoid, ParametricSurface, Sphere,
 from .kinematics.pose import (contact_state, matrix_to_quaternion, pose_to_state, quaternion_to_matrix,
                               resting_translation, rotation_angle, state_to_pose)
 from .kinematics.rolling import RolledPath, RollingState, roll_curve, roll_path, roll_polyline
+from .kinematics.timing import DEFAULT_EXECUTION_LIMITS, ExecutionLimits, time_samples
 from .verification import VerificationReport, body_of, verify_trajectory
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "ChartDomain", "ChartDomainError", "Development", "DevelopmentFailed", "Ellipsoid", "Geodesic",
+    "DEFAULT_EXECUTION_LIMITS", "ChartDomain", "ChartDomainError", "Development", "DevelopmentFailed", "Ellipsoid", "ExecutionLimits", "Geodesic",
     "GeodesicNotFound", "InvalidInputError", "NumericalFailure", "OmplRollingError", "ParametricSurface",
     "RolledPath", "RollingState", "Sphere", "Surface", "SurfaceForms", "VerificationReport", "__version__",
     "body_of", "contact_state", "develop", "exp_map", "log_map", "matrix_to_quaternion",
     "parallel_transport", "plane_heading", "pose_to_state", "quaternion_to_matrix", "resting_translation", "roll_curve",
-    "roll_path", "roll_polyline", "rotation_angle", "state_to_pose", "verify_trajectory",
+    "roll_path", "roll_polyline", "rotation_angle", "state_to_pose", "time_samples", "verify_trajectory",
 ]

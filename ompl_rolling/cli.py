@@ -63,6 +63,11 @@ def _plan(args) -> int:
         raise InvalidInputError("--seed", args.seed, "expected an integer from 0 to 2**64 - 1")
     if args.max_step is not None and not (math.isfinite(args.max_step) and args.max_step > 0):
         raise InvalidInputError("--max-step", args.max_step, "expected a positive length in metres")
+    from .kinematics.timing import LIMIT_FIELDS
+    limits_given = {name: getattr(args, name) for name in LIMIT_FIELDS if getattr(args, name) is not None}
+    for name, value in limits_given.items():
+        if not (math.isfinite(value) and value > 0):
+            raise InvalidInputError("--" + name.replace("_", "-"), value, "expected a positive finite number")
     from .trajectory import TRAJECTORY_SUFFIXES, trajectory_stem, trajectory_suffix
     from .visualize import FIGURE_SUFFIXES
 
@@ -105,6 +110,12 @@ def _plan(args) -> int:
     # best trajectory is still written, and the exit code is 3.
     with _PlanProgress(disable=args.quiet or args.json) as progress:
         plan = setup.solve(time=time_limit, seed=seed, progress=progress)
+    from .errors import NumericalFailure
+    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS
+    try:
+        plan = plan.timed(dataclasses.replace(task.execution or DEFAULT_EXECUTION_LIMITS, **limits_given))
+    except NumericalFailure as err:  # the motion is still worth writing, untimed
+        print(f"warning: the samples are not timed: {err}", file=sys.stderr)
     plan.save(args.out)
     if figure is not None:
         from .visualize import save_summary
@@ -115,6 +126,7 @@ def _plan(args) -> int:
         print(json.dumps(jsonable({
             "status": plan.status, "final_error": plan.final_error, "rolled_length": plan.stats["rolled_length"],
             "maneuvers": plan.stats["maneuvers"], "planning_time": plan.stats["planning_time"],
+            "execution_time": plan.stats.get("execution_time"), "execution_limits": plan.stats.get("execution_limits"),
             "local_plans": plan.stats.get("local_plans"), "rejected_local_plans": rejected,
             "out": str(args.out), "figure": str(figure) if figure else None, "reason": plan.reason})))
     elif not args.quiet:
@@ -298,6 +310,14 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--max-step", type=float, metavar="M",
                       help="spacing of the samples (m; default: the task's, else dense and at most 1 mm)")
     plan.add_argument("--time", type=float, help="time limit in seconds (default: the task's)")
+    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS
+    for name, metavar, unit, what in (("max_speed", "V", "m/s", "contact speed"),
+                                      ("max_accel", "A", "m/s²", "contact acceleration"),
+                                      ("max_angular_speed", "W", "rad/s", "angular speed of the body"),
+                                      ("max_angular_accel", "ALPHA", "rad/s²", "angular acceleration of the body")):
+        plan.add_argument("--" + name.replace("_", "-"), type=float, metavar=metavar,
+                          help=f"largest {what} ({unit}) of the execution the samples are timed for (default: "
+                               f"the task's execution section, else {getattr(DEFAULT_EXECUTION_LIMITS, name):g})")
     plan.add_argument("--seed", type=int, help="random seed (default: the task's)")
     plan.add_argument("--planner", help="OMPL global planner (default: the task's; see `ompl-rolling info`)")
     plan.add_argument("--figure", type=Path, help="summary picture to write, .png/.svg/.pdf (default: TRAJ.summary.png)")

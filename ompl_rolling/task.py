@@ -36,6 +36,11 @@ the object's sizes at least 1e-6 m.
     Physical: ``{orientation: [x, y, z, w], contact: [x, y]}``: the body with that
     orientation resting on ``z = 0``, its lowest point at ``contact``. Or a chart
     state ``{u: [u1, u2], x: [x1, x2], psi: ψ}``.
+``execution`` (optional)
+    What the robot executing the plan can do, for the plan's timing: ``max_speed`` (m/s)
+    and ``max_accel`` (m/s²) of the contact point, and optionally ``max_angular_speed``
+    (rad/s) and ``max_angular_accel`` (rad/s²) of the body; all > 0. Default:
+    :data:`~ompl_rolling.kinematics.timing.DEFAULT_EXECUTION_LIMITS`.
 ``tolerance`` (default ``{position: 1.0e-3, orientation: 1.0e-3}``)
     Position error: distance of the final from the goal contact point; orientation
     error: angle of ``R_finalᵀ R_goal``. Both > 0.
@@ -78,6 +83,7 @@ from .errors import ChartDomainError, InvalidInputError, NumericalFailure, short
 from .geometry.surface import Ellipsoid, Sphere, Surface
 from .kinematics.pose import UNIT_QUATERNION_TOLERANCE, contact_state, quaternion_to_matrix, state_to_pose
 from .kinematics.rolling import RollingState
+from .kinematics.timing import LIMIT_FIELDS, ExecutionLimits
 from .local.families import FAMILIES
 from .local.planner import MODES, QUANTA, default_neighbourhood
 from .world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
@@ -153,6 +159,7 @@ class Task:
     tolerance : Tolerance.
     planner : PlannerOptions.
     source : the file's path, or ``"<mapping>"``.
+    execution : the ``execution`` section's limits, or None (the default ones).
     """
 
     surface: Surface
@@ -164,6 +171,7 @@ class Task:
     tolerance: Tolerance
     planner: PlannerOptions
     source: str
+    execution: ExecutionLimits | None = None  # the robot's limits the plan is timed with
 
     def verify(self, R, t, contact):
         """First-principles check of a sampled trajectory (R (N,3,3), t (N,3), contact (N,2))
@@ -376,11 +384,12 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
     """
     p = _Parser(source, base_dir)
     top = p.mapping("", mapping, required=("object", "workspace", "start", "goal"),
-                    optional=("tolerance", "planner"))
+                    optional=("tolerance", "planner", "execution"))
     surface = p.surface(top["object"])
     # The cheap sections before the obstacles, start and goal (whose checks compile numba kernels).
     planner = p.planner(top.get("planner", {}), surface)
     tolerance = p.tolerance(top.get("tolerance", {}))
+    execution = p.execution(top["execution"]) if "execution" in top else None
     workspace = p.mapping("workspace", top["workspace"], required=("bounds",), optional=("obstacles",))
     bounds = p.bounds(workspace["bounds"])
     raw_obstacles = workspace.get("obstacles", [])
@@ -407,7 +416,7 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
         hits = world.colliding_obstacles(R, t)
         if hits:
             raise p.error(name, raw, f"{name} pose in collision with {', '.join(hits)}")
-    return Task(surface, world, start, goal, start_pose, goal_pose, tolerance, planner, source)
+    return Task(surface, world, start, goal, start_pose, goal_pose, tolerance, planner, source, execution)
 
 
 def _plain(value):
@@ -552,6 +561,10 @@ class _Parser:
         m = self.mapping("tolerance", raw, optional=("position", "orientation"))
         return Tolerance(*(self.num(f"tolerance.{k}", m.get(k, DEFAULT_TOLERANCE), positive=True)
                            for k in ("position", "orientation")))
+
+    def execution(self, raw) -> ExecutionLimits:
+        m = self.mapping("execution", raw, required=("max_speed", "max_accel"), optional=LIMIT_FIELDS[2:])
+        return ExecutionLimits(**{k: self.num(f"execution.{k}", v, positive=True) for k, v in m.items()})
 
     def planner(self, raw, surface: Surface) -> PlannerOptions:
         m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step", "direct", "route",

@@ -82,13 +82,17 @@ def _describe(obj: dict) -> str:
     return ", ".join(f"{k} {v}" for k, v in obj.items())
 
 
-def trajectory_document(path: RolledPath, segments, **extra) -> dict:
-    """JSON-ready description of a rolled path: object, segments and dense pose samples."""
+def trajectory_document(path: RolledPath, segments, time=None, **extra) -> dict:
+    """JSON-ready description of a rolled path: object, segments and dense pose samples
+    (each with its time ``t`` when ``time`` is given)."""
     R, t = path.poses()
     quaternions = matrix_to_quaternion(R)
     samples = [{"s": float(s), "position": t_i.tolist(), "quaternion": q.tolist(), "contact": x.tolist(),
                 "u": u.tolist(), "psi": float(psi)}
                for s, t_i, q, x, u, psi in zip(path.s, t, quaternions, path.x, path.u, path.psi)]
+    if time is not None:
+        for sample, t_k in zip(samples, np.asarray(time, dtype=float).tolist()):
+            sample["t"] = t_k
     segs = np.asarray(segments, dtype=float)
     rows = [{"heading": float(row[0]), "length": float(row[1])} for row in segs]
     if segs.shape[1] == 3:  # arcs: keep their curvature (1/m); straight segments have none
@@ -125,7 +129,8 @@ def _compact_json(value) -> str:
 
 #: Trajectory file kinds, by suffix: JSON, gzip-compressed JSON, numpy arrays (``.npz``).
 TRAJECTORY_SUFFIXES = (".json", ".json.gz", ".npz")
-#: The columns of an ``.npz`` trajectory (each an array with a row per sample).
+#: The columns of an ``.npz`` trajectory (each an array with a row per sample), and ``t``
+#: when the samples are timed.
 NPZ_COLUMNS = ("s", "position", "quaternion", "contact", "u", "psi")
 
 
@@ -146,14 +151,15 @@ def trajectory_stem(path) -> Path:
 def write_trajectory(document: dict, destination) -> Path:
     """Write a trajectory document atomically, in the kind its suffix names: ``.json``,
     ``.json.gz`` (the same JSON, gzip-compressed) or ``.npz`` (numpy arrays: the columns
-    :data:`NPZ_COLUMNS`, and ``document``, the rest of the document as JSON text)."""
+    :data:`NPZ_COLUMNS` (and ``t``), and ``document``, the rest of the document as JSON text)."""
     kind = trajectory_suffix(destination)
     if kind == ".json.gz":
         return write_bytes_atomic(gzip.compress(_compact_json(document).encode(), compresslevel=6, mtime=0),
                                   destination)
     if kind == ".npz":
         samples = document["samples"]
-        arrays = {key: np.array([sample[key] for sample in samples], dtype=float) for key in NPZ_COLUMNS}
+        columns = NPZ_COLUMNS + (("t",) if samples and "t" in samples[0] else ())
+        arrays = {key: np.array([sample[key] for sample in samples], dtype=float) for key in columns}
         rest = {k: v for k, v in document.items() if k != "samples"}
         buffer = io.BytesIO()
         np.savez_compressed(buffer, document=np.array(_compact_json(rest)), **arrays)
@@ -341,16 +347,17 @@ def read_trajectory(path) -> TrajectoryData:
         return values
 
     try:  # the planner's own files, in one pass; on any trouble the column by column reading says what is wrong
+        timed = "t" in samples[0]
         if not all(len(x["position"]) == 3 and len(x["quaternion"]) == 4 and len(x["contact"]) == 2
-                   and len(x["u"]) == 2 and "t" not in x for x in samples):
+                   and len(x["u"]) == 2 and ("t" in x) == timed for x in samples):
             raise ValueError
-        table = np.array([(x["s"], *x["position"], *x["quaternion"], *x["contact"], *x["u"], x["psi"])
-                          for x in samples], dtype=float)
-        if table.shape != (len(samples), 13) or not np.all(np.isfinite(table)):
+        table = np.array([(x["s"], *x["position"], *x["quaternion"], *x["contact"], *x["u"], x["psi"],
+                           x["t"] if timed else 0.0) for x in samples], dtype=float)
+        if table.shape != (len(samples), 14) or not np.all(np.isfinite(table)):
             raise ValueError
         s, t, q, contact, u, psi = (table[:, 0], table[:, 1:4], table[:, 4:8], table[:, 8:10], table[:, 10:12],
                                     table[:, 12])
-        time = None
+        time = table[:, 13] if timed else None
     except (KeyError, TypeError, ValueError, OverflowError):
         t = column("position", 3)
         q = column("quaternion", 4)

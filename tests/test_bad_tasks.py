@@ -61,7 +61,7 @@ TABLE = {
     "not_a_mapping_scalar.yaml": bad("task: expected a mapping", "(got 'just some text')"),
     "not_a_mapping_list_of_tasks.yaml": bad("task: expected a mapping", "(got [{'object': {'shape': 'sphere'"),
     # ---- unknown keys at every level
-    "unknown_key_top.yaml": bad("goals: unknown key (expected: object, workspace, start, goal, tolerance, planner)",
+    "unknown_key_top.yaml": bad("goals: unknown key (expected: object, workspace, start, goal, tolerance, planner, execution)",
                                 "'contact': [0.5, 0.0]"),
     "unknown_key_object.yaml": bad("object.radius: unknown key (expected: shape, semi_axes)", "(got 0.1)"),
     "unknown_key_workspace.yaml": bad("workspace.obstacle: unknown key (expected: bounds, obstacles)",

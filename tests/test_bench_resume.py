@@ -18,7 +18,7 @@ from ompl_rolling.cli import main as cli_main
 
 #: Wall-clock columns of the database and fields of a run: all that may differ between sweeps.
 TIMING = {"ompl_time", "rolling_planning_time", "rolling_wall_time", "rolling_setup_time", "rolling_verify_time",
-          "planning_time", "wall_time", "setup_time", "verify_time", "cost_history"}
+          "planning_time", "wall_time", "setup_time", "verify_time", "timing_time", "cost_history"}
 
 
 @pytest.fixture

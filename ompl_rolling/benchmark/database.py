@@ -37,6 +37,7 @@ EXTRA_COLUMNS = {
     "rolling_wall_time": "REAL",
     "rolling_setup_time": "REAL",
     "rolling_verify_time": "REAL",
+    "rolling_execution_time": "REAL",
 }
 
 
@@ -47,7 +48,7 @@ def _values(record) -> list:
             finite(record.position_error), finite(record.orientation_error), record.planning_time,
             record.rolled_length, record.maneuvers, record.collision_checks, record.seed, record.reason,
             record.corners, finite(record.reference_length), finite(record.lower_bound), finite(record.wall_time),
-            record.setup_time, record.verify_time]
+            record.setup_time, record.verify_time, finite(record.execution_time)]
 
 
 def write_database(records, destination: Path, log_folder: Path) -> Path:

@@ -49,6 +49,7 @@ def summarize(records: list[dict]) -> list[dict]:
             "approx_position_error": _median([r["position_error"] for r in approximate]),
             "approx_orientation_error": _median([r["orientation_error"] for r in approximate]),
             "rolled_length": _median([r["rolled_length"] for r in exact]),
+            "execution_time": _median([r.get("execution_time") for r in exact]),
             "efficiency": _median([r["rolled_length"] / r["reference_length"] for r in exact
                                    if _positive(r.get("reference_length"))]),
             "lower_bound": _median([r.get("lower_bound") for r in runs]),
@@ -63,7 +64,7 @@ def summarize(records: list[dict]) -> list[dict]:
 def markdown_table(rows: list[dict]) -> str:
     head = ("| task | planner | exact | approx. | failed | median time (s) | median time, exact (s) | median wall (s) "
             "| approx.: median position error (m) | approx.: median orientation error (rad) "
-            "| rolled length, exact (m) | lower bound (m) | efficiency | maneuvers | corners | collision checks |")
+            "| rolled length, exact (m) | execution, exact (s) | lower bound (m) | efficiency | maneuvers | corners | collision checks |")
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
     for r in rows:
         lines.append(
@@ -71,7 +72,7 @@ def markdown_table(rows: list[dict]) -> str:
             f"| {_fmt(r['median_time'], '.2f')} | {_fmt(r['median_time_exact'], '.2f')} "
             f"| {_fmt(r['median_wall_time'], '.2f')} "
             f"| {_fmt(r['approx_position_error'])} | {_fmt(r['approx_orientation_error'])} "
-            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['lower_bound'], '.2f')} | {_fmt(r['efficiency'], '.2f')} "
+            f"| {_fmt(r['rolled_length'], '.2f')} | {_fmt(r['execution_time'], '.1f')} | {_fmt(r['lower_bound'], '.2f')} | {_fmt(r['efficiency'], '.2f')} "
             f"| {_fmt(r['maneuvers'], '.0f')} "
             f"| {_fmt(r['corners'], '.0f')} | {_fmt(r['collision_checks'], '.0f')} |")
     return "\n".join(lines)
@@ -92,12 +93,14 @@ def write_report(records: list[dict], folder: Path, *, title: str, command: str,
             "A run is **exact** when its final errors are within the task's tolerance and the independent "
             "verifier (rigid-body poses: resting, no slip, no spin, dense sampling, obstacles, start and goal) "
             "accepts the whole motion. Approximate runs are counted apart, with the median of their final "
-            "errors. Times are planning times; rolled length, maneuvers and corners (heading jumps of the plane "
+            "errors. Times are planning times; rolled length, execution time, maneuvers and corners (heading jumps of the plane "
             "path, where a robot must stop) are medians over the exact runs. **Efficiency** is rolled length / "
             "(plane distance + smallest half-width of the body × rotation angle from start to goal): 1 is the "
             "reference of translating and turning one after the other (a plan that does both at once can score "
             "below 1). The **lower bound** max(plane distance, smallest radius of curvature × rotation angle) "
-            "is one no plan can beat: the body turns at most 1 / radius per metre rolled. **Wall** is the "
+            "is one no plan can beat: the body turns at most 1 / radius per metre rolled. **Execution** is the "
+            "time a robot takes to roll the motion on its fastest profile within the task's execution limits "
+            f"({_limits_text()} when a task gives none), stopping at every corner. **Wall** is the "
             "whole run in its worker: planning, and " + _rest_of_wall_time(records) + ".", "",
             markdown_table(rows), "",
             f"Motions that failed the verifier's rolling or collision checks: {unverified}.", ""]
@@ -113,11 +116,17 @@ def _rest_of_wall_time(records: list[dict]) -> str:
     def total(key):
         return sum(v for r in records if (v := r.get(key)) is not None and math.isfinite(v))
     walls = [r for r in records if r.get("wall_time") is not None and math.isfinite(r["wall_time"])]
-    setup, verify = total("setup_time"), total("verify_time")
-    rest = sum(r["wall_time"] - r["planning_time"] for r in walls) - setup - verify
+    setup, verify, timing = total("setup_time"), total("verify_time"), total("timing_time")
+    rest = sum(r["wall_time"] - r["planning_time"] for r in walls) - setup - verify - timing
     return (f"over all {len(walls)} runs: {setup:.1f} s loading tasks and building their setups (the first run "
-            f"of a task in each worker), {verify:.1f} s verifying the motions, and {max(rest, 0.0):.1f} s in OMPL's "
-            "Benchmark bookkeeping and the handing over of results")
+            f"of a task in each worker), {verify:.1f} s verifying the motions, {timing:.1f} s timing them, and "
+            f"{max(rest, 0.0):.1f} s in OMPL's Benchmark bookkeeping and the handing over of results")
+
+
+def _limits_text() -> str:
+    from ..kinematics.timing import DEFAULT_EXECUTION_LIMITS as d
+    return (f"{d.max_speed:g} m/s and {d.max_accel:g} m/s² for the contact, {d.max_angular_speed:g} rad/s and "
+            f"{d.max_angular_accel:g} rad/s² for the body")
 
 
 def _plots(records: list[dict], folder: Path) -> list[str]:

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, NumericalFailure
+from ..kinematics.timing import DEFAULT_EXECUTION_LIMITS
 
 #: A task set: files ``NAME_00.yaml``, ``NAME_01.yaml``, ... are samples of one kind of task.
 _SET_MEMBER = re.compile(r"^(?P<group>.+)_(?P<index>\d+)$")
@@ -86,6 +87,10 @@ class RunRecord:
     wall_time: float = math.nan
     setup_time: float = 0.0
     verify_time: float = 0.0
+    # The fastest execution of the motion within the task's execution limits (s), and the
+    # seconds spent computing it.
+    execution_time: float = math.nan
+    timing_time: float = 0.0
 
 
 def task_specs(paths, planners, *, runs: int, set_runs: int, time_limit: float | None) -> list[RunSpec]:
@@ -262,6 +267,12 @@ def _run(spec: RunSpec) -> RunRecord:
     report = task.verify(R, t, plan.x)
     verify_time = time.perf_counter() - started
     failures = [c.line() for c in report.checks if not c.passed and not c.name.startswith("goal_")]
+    started = time.perf_counter()
+    try:
+        execution_time = plan.timed(task.execution or DEFAULT_EXECUTION_LIMITS).stats["execution_time"]
+    except NumericalFailure:
+        execution_time = math.nan
+    timing_time = time.perf_counter() - started
     return RunRecord(spec.name, spec.group, spec.planner, spec.run, spec.seed, spec.time, plan.status,
                      not failures, plan.status == "exact" and report.ok,
                      plan.final_error["position"], plan.final_error["orientation"],
@@ -269,7 +280,8 @@ def _run(spec: RunSpec) -> RunRecord:
                      int(plan.stats["maneuvers"]), int(plan.stats.get("collision_checks", 0)), plan.reason,
                      failures, with_cost_progress(log_text, history), corners=int(plan.stats.get("corners", 0)),
                      reference_length=reference, lower_bound=lower_bound, cost_history=history,
-                     setup_time=setup_time, verify_time=verify_time)
+                     setup_time=setup_time, verify_time=verify_time, execution_time=execution_time,
+                     timing_time=timing_time)
 
 
 def with_cost_progress(log_text: str, history) -> str:

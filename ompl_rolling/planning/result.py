@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +37,8 @@ class RollingPlan:
         Wall-clock fields (they alone differ between runs of the same seed): ``planning_time``,
         ``global_time`` and every ``time``.
     reason : why planning stopped where it did (empty when exact).
+    t : (m,) time of every sample (s) on the fastest execution within some limits, or None
+        (see :meth:`timed`; its stats ``execution_time`` and ``execution_limits``).
     """
 
     surface: Surface
@@ -50,6 +53,7 @@ class RollingPlan:
     psi: np.ndarray
     stats: dict = field(default_factory=dict)
     reason: str = ""
+    t: np.ndarray | None = None
 
     @property
     def final_state(self) -> RollingState:
@@ -59,21 +63,35 @@ class RollingPlan:
         """Body poses (R (m, 3, 3), t (m, 3)) at every sample."""
         return state_to_pose(self.surface, self.u, self.x, self.psi)
 
+    def timed(self, limits=None) -> "RollingPlan":
+        """This plan with a time for every sample: the fastest execution within ``limits``
+        (:class:`~ompl_rolling.kinematics.timing.ExecutionLimits`; default
+        :data:`~ompl_rolling.kinematics.timing.DEFAULT_EXECUTION_LIMITS`), from rest to rest,
+        stopping at every corner. Its stats gain ``execution_time`` (s) and
+        ``execution_limits``."""
+        from ..kinematics.timing import DEFAULT_EXECUTION_LIMITS, time_samples
+        limits = DEFAULT_EXECUTION_LIMITS if limits is None else limits
+        t = time_samples(self.s, self.poses()[0], self.segments, limits)
+        stats = {**self.stats, "execution_time": float(t[-1]), "execution_limits": limits.as_dict()}
+        return dataclasses.replace(self, t=t, stats=stats)
+
     def summary(self) -> str:
-        """One line: status, final errors, rolled length, maneuvers, planning time (and why
-        it stopped, when not exact)."""
+        """One line: status, final errors, rolled length, maneuvers, planning time, the
+        execution time when timed (and why planning stopped, when not exact)."""
         st = self.stats
         line = (f"{self.status}: position error {self.final_error['position']:.3g} m, orientation error "
                 f"{self.final_error['orientation']:.3g} rad; rolled {st.get('rolled_length', 0.0):.3f} m in "
                 f"{st.get('maneuvers', 0)} maneuvers, {st.get('corners', 0)} corners; "
-                f"{st.get('planning_time', 0.0):.1f} s")
+                f"planned in {st.get('planning_time', 0.0):.1f} s")
+        if "execution_time" in st:
+            line += f", executes in {st['execution_time']:.1f} s"
         return line + (f" ({self.reason})" if self.reason else "")
 
     def document(self) -> dict:
         """The plan as a trajectory document (format ``ompl_rolling/trajectory-1``)."""
         from ..trajectory import jsonable, trajectory_document
-        return trajectory_document(self, self.segments, status=self.status, final_error=self.final_error,
-                                   reason=self.reason, stats=jsonable(self.stats))
+        return trajectory_document(self, self.segments, time=self.t, status=self.status,
+                                   final_error=self.final_error, reason=self.reason, stats=jsonable(self.stats))
 
     def save(self, path):
         """Write the trajectory file atomically, JSON, ``.json.gz`` or ``.npz`` by the suffix

@@ -1,0 +1,222 @@
+"""Time for a rolled path: the fastest execution within speed and acceleration limits.
+
+A rolling motion is a path in one parameter, the length ``s`` rolled on the plane (the
+contact moves at speed ``ṡ``; without slip the body's contact point moves as fast). At a
+sample the contact's velocity is ``T ṡ`` (``T`` the unit tangent of the plane path), its
+acceleration ``T s̈ + κ N ṡ²`` (``κ`` the plane path's curvature), and the body's angular
+velocity ``w ṡ`` with ``w = dθ/ds`` read off the poses (world frame; horizontal, since
+the body does not spin), its angular acceleration ``w s̈ + w' ṡ²``. With ``x = ṡ²`` and
+``u = s̈`` every limit is a constraint on ``(u, x)`` at that sample:
+
+- contact speed ``x ≤ V²`` and angular speed ``x |w|² ≤ W²``;
+- contact acceleration ``|(u, κ x)| ≤ A``;
+- angular acceleration ``|(|w| u + (w'·e₁) x, (w'·e₂) x)| ≤ α`` (``e₁ = w/|w|``, ``e₂`` the unit
+  part of ``w'`` across it: the vector lies in that plane, so the 3-D norm is this 2-D one).
+
+Each norm is replaced by the regular polygon inscribed in its circle with a vertex on the
+``u`` axis (:data:`POLYGON_SIDES` sides): the limits then hold at every sample, exactly
+when the path is straight and at most ``1 − cos(π/n)`` (0.5 %) conservative elsewhere.
+The fastest profile under linear constraints in ``(u, x)`` is what TOPP-RA (toppra)
+computes: the controllable sets backwards, then the greedy forward pass, one 2-variable LP
+per sample. Between samples the acceleration ``u`` is constant.
+
+A *corner* (the heading jumps) is a stop: the path is cut there into sections, each
+timed from rest to rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..errors import NumericalFailure
+from ..world.obstacles import real
+from .plane_paths import CORNER_ANGLE, end_headings, plane_pieces
+
+#: The fields of :class:`ExecutionLimits`, in order (the task file's ``execution`` keys).
+LIMIT_FIELDS = ("max_speed", "max_accel", "max_angular_speed", "max_angular_accel")
+#: Samples nearer than this along the path (m) are one grid point of the profile.
+MIN_STEP = 1e-9
+#: Sides of the polygons that stand for the acceleration limits' circles.
+POLYGON_SIDES = 32
+
+
+@dataclass(frozen=True)
+class ExecutionLimits:
+    """What the robot that executes a plan can do.
+
+    Attributes
+    ----------
+    max_speed : largest contact speed on the plane (m/s).
+    max_accel : largest acceleration of the contact point (m/s²), centripetal included.
+    max_angular_speed : largest angular speed of the body (rad/s), or None (no limit).
+    max_angular_accel : largest angular acceleration of the body (rad/s²), or None.
+    """
+
+    max_speed: float
+    max_accel: float
+    max_angular_speed: float | None = None
+    max_angular_accel: float | None = None
+
+    def __post_init__(self):
+        for name in LIMIT_FIELDS:
+            value = getattr(self, name)
+            if value is not None or name in ("max_speed", "max_accel"):
+                object.__setattr__(self, name, real(name, value, positive=True))
+
+    def as_dict(self) -> dict:
+        return {k: v for k, v in vars(self).items() if v is not None}
+
+
+#: The limits a plan is timed with when its user gives none: a tabletop manipulator's
+#: gentle motion (10 cm/s, 0.5 m/s²; 3 rad/s, 30 rad/s² at most for the body).
+DEFAULT_EXECUTION_LIMITS = ExecutionLimits(max_speed=0.1, max_accel=0.5, max_angular_speed=3.0,
+                                           max_angular_accel=30.0)
+
+
+def corner_lengths(pieces, angle: float = CORNER_ANGLE) -> np.ndarray:
+    """Arc lengths ``s`` where the plane path has a corner (a heading jump larger than
+    ``angle`` between pieces of positive length)."""
+    p = plane_pieces(pieces)
+    ends = np.cumsum(p[:, 1])
+    keep = p[:, 1] > 0
+    p, ends = p[keep], ends[keep]
+    if len(p) < 2:
+        return np.zeros(0)
+    jumps = p[1:, 0] - end_headings(p)[:-1]
+    corner = np.abs(np.remainder(jumps + math.pi, 2 * math.pi) - math.pi) > angle
+    return ends[:-1][corner]
+
+
+def time_samples(s, R, pieces, limits: ExecutionLimits) -> np.ndarray:
+    """The time (s) of every sample of a rolled path on its fastest profile within
+    ``limits``, from rest at the first sample to rest at the last, stopping at corners.
+
+    Parameters
+    ----------
+    s : (m,) arc lengths rolled on the plane, non-decreasing.
+    R : (m, 3, 3) body orientations at the samples.
+    pieces : the plane path's pieces, rows (heading, length[, curvature]) (for its corners
+        and curvature).
+    limits : :class:`ExecutionLimits`.
+    """
+    s = np.asarray(s, dtype=float)
+    R = np.asarray(R, dtype=float)
+    p = plane_pieces(pieces)
+    t = np.zeros(len(s))
+    # Sections from rest to rest, between corners.
+    stops = np.clip(np.searchsorted(s, corner_lengths(p)), 0, max(len(s) - 1, 0))
+    stops = np.unique(np.concatenate([[0], stops, [len(s) - 1]]))
+    for a, b in zip(stops[:-1], stops[1:]):
+        section = slice(a, b + 1)
+        # Samples nearer than MIN_STEP (round-off where pieces join) are one grid point.
+        keep = np.concatenate([[True], np.diff(s[section]) > MIN_STEP])
+        if not keep[-1]:  # the section's end is such a sample: it takes the place of the one before
+            keep[np.flatnonzero(keep)[-1]] = len(np.flatnonzero(keep)) == 1
+            keep[-1] = True
+        grid = s[section][keep]
+        if len(grid) < 2:
+            t[a + 1:b + 1] = t[a]
+            continue
+        t_grid = _time_section(grid, R[section][keep], p, limits)
+        t[a + 1:b + 1] = t[a] + np.interp(s[a + 1:b + 1], grid, t_grid)
+    return t
+
+
+def _curvature(p: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """|curvature| of the piece that contains each arc length ``at``."""
+    if not len(p):
+        return np.zeros(len(at))
+    starts = np.concatenate([[0.0], np.cumsum(p[:, 1])[:-1]])
+    return np.abs(p[np.clip(np.searchsorted(starts, at, side="right") - 1, 0, len(p) - 1), 2])
+
+
+def _time_section(grid, R, p, limits: ExecutionLimits) -> np.ndarray:
+    """Times at the distinct arc lengths ``grid`` (orientations ``R``), from rest to rest."""
+    halved = len(grid) == 2
+    if halved:  # one interval: halve it (toppra needs a stage between two rests)
+        half = Rotation.from_matrix(R[1] @ R[0].T).as_rotvec() / 2
+        grid = np.array([grid[0], (grid[0] + grid[1]) / 2, grid[1]])
+        R = np.stack([R[0], Rotation.from_rotvec(half).as_matrix() @ R[0], R[1]])
+    # Each interval's angular rate per metre (world frame) and the plane path's curvature.
+    h = np.diff(grid)
+    w = Rotation.from_matrix(np.einsum("mij,mkj->mik", R[1:], R[:-1])).as_rotvec() / h[:, None]
+    kappa = _curvature(p, grid[:-1] + h / 2)
+    # Per sample: the mean of its two intervals' rates, the larger curvature.
+    w_at = np.concatenate([w[:1], (w[:-1] + w[1:]) / 2, w[-1:]])
+    kappa_at = np.concatenate([kappa[:1], np.maximum(kappa[:-1], kappa[1:]), kappa[-1:]])
+    dw = np.zeros_like(w_at)
+    dw[1:-1] = (w[1:] - w[:-1]) / ((h[:-1] + h[1:]) / 2)[:, None]
+    x_max = np.full(len(grid), limits.max_speed ** 2)
+    rate = np.linalg.norm(w_at, axis=1)
+    if limits.max_angular_speed is not None:
+        # The larger adjacent interval's rate: an interval's mean angular speed, |w| times the
+        # mean of its ends' speeds, is then within the limit too.
+        interval_rate = np.linalg.norm(w, axis=1)
+        fastest = np.concatenate([interval_rate[:1], np.maximum(interval_rate[:-1], interval_rate[1:]),
+                                  interval_rate[-1:]])
+        x_max = np.minimum(x_max, np.divide(limits.max_angular_speed ** 2, fastest ** 2,
+                                            out=np.full(len(grid), np.inf), where=fastest > 0))
+    sd = _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits)
+    dt = 2.0 * h / (sd[:-1] + sd[1:])  # constant acceleration on each interval
+    t_grid = np.concatenate([[0.0], np.cumsum(dt)])
+    return t_grid[[0, 2]] if halved else t_grid
+
+
+def _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits: ExecutionLimits) -> np.ndarray:
+    import toppra
+    from toppra.constraint import ConstraintType, DiscretizationType, LinearConstraint
+
+    n = len(grid)
+    # v = a u + b x, four components: the contact's acceleration (tangential, normal) and the
+    # body's angular acceleration in the plane of w and w' (along w, across it).
+    e1 = np.divide(w_at, rate[:, None], out=np.zeros_like(w_at), where=rate[:, None] > 0)
+    along = np.einsum("ij,ij->i", dw, e1)
+    across = np.linalg.norm(dw - along[:, None] * e1, axis=1)
+    a = np.zeros((n, 4))
+    b = np.zeros((n, 4))
+    a[:, 0] = 1.0
+    b[:, 1] = kappa_at
+    a[:, 2] = rate
+    b[:, 2] = along
+    b[:, 3] = across
+    angles = (2 * np.arange(POLYGON_SIDES) + 1) * math.pi / POLYGON_SIDES  # facet normals; a vertex on u
+    normals = np.column_stack([np.cos(angles), np.sin(angles)])
+    inner = math.cos(math.pi / POLYGON_SIDES)
+    blocks = [(slice(0, 2), limits.max_accel)]
+    if limits.max_angular_accel is not None:
+        blocks.append((slice(2, 4), limits.max_angular_accel))
+    F = np.zeros((POLYGON_SIDES * len(blocks), 4))
+    g = np.zeros(POLYGON_SIDES * len(blocks))
+    for k, (columns, radius) in enumerate(blocks):
+        F[k * POLYGON_SIDES:(k + 1) * POLYGON_SIDES, columns] = normals
+        g[k * POLYGON_SIDES:(k + 1) * POLYGON_SIDES] = radius * inner
+
+    class RollingLimits(LinearConstraint):
+        def __init__(self):
+            super().__init__()
+            self.identical = True
+            self.discretization_type = DiscretizationType.Collocation
+            self.constraint_type = ConstraintType.CanonicalLinear
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            return a, b, np.zeros((n, 4)), F, g, None, np.column_stack([np.zeros(n), x_max])
+
+    # toppra's tolerances are absolute (1e-8 on x): in a length unit of max_speed × 1 s the top
+    # speed is 1 and a sample's x near rest ~0.1, not ~1e-4.
+    scale = limits.max_speed
+    a, b, x_max = a * scale, b * scale ** 2, x_max / scale ** 2
+
+    class Path:  # all toppra asks of the path here: its interval (the constraint knows the rest)
+        path_interval = np.array([grid[0], grid[-1]]) / scale
+        dof = 1
+
+    solver = toppra.algorithm.TOPPRA([RollingLimits()], Path(), gridpoints=grid / scale, solver_wrapper="seidel")
+    _, sd, _ = solver.compute_parameterization(0.0, 0.0)
+    if sd is None or not np.all(np.isfinite(sd)):
+        raise NumericalFailure(f"no speed profile within the limits over s in [{grid[0]:.6g}, {grid[-1]:.6g}] m")
+    return np.maximum(sd, 0.0) * scale
+
