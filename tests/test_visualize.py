@@ -13,6 +13,8 @@ from PIL import Image
 
 import ompl_rolling as orl
 from ompl_rolling import visualize
+from ompl_rolling.visualize import _common, animation
+from ompl_rolling.visualize import scene as scene_export
 from ompl_rolling.errors import InvalidInputError
 from ompl_rolling.geometry.surface import ChartDomain, Ellipsoid, ParametricSurface
 from ompl_rolling.kinematics.pose import matrix_to_quaternion
@@ -152,14 +154,14 @@ def _area(p):
 
 
 def test_silhouettes_and_resting_poses_are_exact_for_ellipsoids():
-    body = visualize._BodyModel(Ellipsoid((0.12, 0.09, 0.06)))
+    body = _common._BodyModel(Ellipsoid((0.12, 0.09, 0.06)))
     rng = np.random.default_rng(3)
     R = orl.quaternion_to_matrix(rng.normal(size=4))
     t = np.array([0.3, -0.2, 0.1])
-    fine = visualize._BodyModel(Ellipsoid((0.12, 0.09, 0.06)), subdivisions=5)
-    for view in (visualize.TOP, visualize.SIDE):
-        exact = visualize._hull2d(body.silhouette(R, t, view, n=2000))
-        sampled = visualize._hull2d(view.project(fine.vertices @ R.T + t))
+    fine = _common._BodyModel(Ellipsoid((0.12, 0.09, 0.06)), subdivisions=5)
+    for view in (_common.TOP, _common.SIDE):
+        exact = _common._hull2d(body.silhouette(R, t, view, n=2000))
+        sampled = _common._hull2d(view.project(fine.vertices @ R.T + t))
         assert _area(sampled) == pytest.approx(_area(exact), rel=2e-3)
         assert _area(sampled) <= _area(exact) * (1 + 1e-9)  # the mesh is inscribed
     from ompl_rolling.kinematics.pose import resting_translation
@@ -178,14 +180,14 @@ def parametric():
 
 
 def test_parametric_body_outline_is_the_hull_of_its_samples(parametric):
-    body = visualize._BodyModel(parametric)
-    exact = visualize._BodyModel(Ellipsoid((0.12, 0.09, 0.06)))
+    body = _common._BodyModel(parametric)
+    exact = _common._BodyModel(Ellipsoid((0.12, 0.09, 0.06)))
     assert body.axes is None and body.mesh.is_watertight
-    outline = body.silhouette(np.eye(3), np.zeros(3), visualize.TOP)
+    outline = body.silhouette(np.eye(3), np.zeros(3), _common.TOP)
     extent = outline.max(axis=0) - outline.min(axis=0)
     np.testing.assert_allclose(extent, [0.24, 0.18], rtol=2e-3)
     assert _area(outline) == pytest.approx(math.pi * 0.12 * 0.09, rel=5e-3)
-    polys, colours = body.shaded(np.eye(3), np.zeros(3), visualize.TOP)
+    polys, colours = body.shaded(np.eye(3), np.zeros(3), _common.TOP)
     assert len(polys) == len(colours) > 100 and np.all((0 <= colours) & (colours <= 1))
     assert exact.size == pytest.approx(body.size, rel=1e-3)
     R = orl.quaternion_to_matrix([0.3, -0.2, 0.1, 0.9])
@@ -195,9 +197,9 @@ def test_parametric_body_outline_is_the_hull_of_its_samples(parametric):
 
 def test_halfplane_clipping():
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    half = visualize._clip_halfplane(square, np.array([1.0, 0.0]), 0.25)
+    half = _common._clip_halfplane(square, np.array([1.0, 0.0]), 0.25)
     assert half[:, 0].min() == pytest.approx(0.25) and len(half) == 4
-    assert len(visualize._clip_halfplane(square, np.array([1.0, 0.0]), 2.0)) == 0
+    assert len(_common._clip_halfplane(square, np.array([1.0, 0.0]), 2.0)) == 0
 
 
 # --------------------------------------------------------------------------- still pictures
@@ -274,8 +276,8 @@ def test_gif_without_obstacles_and_frame_counts(tmp_path, ellipsoid_file):
         with pytest.raises(InvalidInputError):
             visualize.animate(None, ellipsoid_file, tmp_path / "x.gif", **bad)
     assert _files(tmp_path) == ["e.gif"]
-    assert visualize._frame_count(10, 20, None, None) == 10  # never more frames than samples
-    assert visualize._frame_count(10**6, 20, None, None) == visualize.DEFAULT_FRAMES
+    assert animation._frame_count(10, 20, None, None) == 10  # never more frames than samples
+    assert animation._frame_count(10**6, 20, None, None) == visualize.DEFAULT_FRAMES
 
 
 def test_mp4_needs_ffmpeg(tmp_path, ball_scene, monkeypatch):
@@ -375,12 +377,12 @@ def test_glb_reloads_with_the_expected_geometry(tmp_path, ball_scene):
     R, t = path.poses()
     T, geometry = scene.graph["body_03"]
     assert geometry == "body"
-    pose = np.linalg.inv(visualize._Z_UP_TO_Y_UP) @ T
+    pose = np.linalg.inv(scene_export._Z_UP_TO_Y_UP) @ T
     np.testing.assert_allclose(pose[:3, :3], R[-1], atol=1e-6)
     np.testing.assert_allclose(pose[:3, 3], t[-1], atol=1e-6)
     # Half-spaces are slabs clipped to the view; the wall lies beyond y = 0.36, the ceiling above 0.3.
     world = lambda name: trimesh.transform_points(  # noqa: E731
-        scene.geometry[name].vertices, np.linalg.inv(visualize._Z_UP_TO_Y_UP) @ scene.graph[name][0])
+        scene.geometry[name].vertices, np.linalg.inv(scene_export._Z_UP_TO_Y_UP) @ scene.graph[name][0])
     wall = world(task.world.names[3])
     ceiling = world(task.world.names[4])
     assert wall[:, 1].min() == pytest.approx(0.36, abs=1e-6) and wall[:, 1].max() < 0.4
