@@ -198,19 +198,18 @@ def _animate(args) -> int:
     from .errors import InvalidInputError
     from .task import load_task
     from .trajectory import read_trajectory
-    from .visualize import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, SCENE_SUFFIXES, render
+    from .visualize import ANIMATION_SUFFIXES, OUTPUT_SUFFIXES, PAGE_SUFFIXES, SCENE_SUFFIXES, render
 
     suffix = args.output.suffix.lower()
     for field, value in (("--fps", args.fps), ("--frames", args.frames)):
         if value is not None and not value > 0:
             raise InvalidInputError(field, value, "expected a positive number")
-    if suffix not in FIGURE_SUFFIXES + ANIMATION_SUFFIXES + SCENE_SUFFIXES:
-        raise InvalidInputError("--output", str(args.output),
-                                "expected " + ", ".join(FIGURE_SUFFIXES + ANIMATION_SUFFIXES + SCENE_SUFFIXES))
+    if suffix not in OUTPUT_SUFFIXES:
+        raise InvalidInputError("--output", str(args.output), "expected " + ", ".join(OUTPUT_SUFFIXES))
     if args.fps is not None and suffix not in ANIMATION_SUFFIXES:
         raise InvalidInputError("--fps", args.fps, f"only for animations ({', '.join(ANIMATION_SUFFIXES)})")
-    if args.frames is not None and suffix not in ANIMATION_SUFFIXES + SCENE_SUFFIXES:
-        raise InvalidInputError("--frames", args.frames, "only for animations and 3-D scenes")
+    if args.frames is not None and suffix not in ANIMATION_SUFFIXES + SCENE_SUFFIXES + PAGE_SUFFIXES:
+        raise InvalidInputError("--frames", args.frames, "only for animations, 3-D scenes and pages")
     if args.task is not None:
         from .kernel_cache import ensure_warm
         ensure_warm(quiet=args.quiet or args.json)
@@ -325,14 +324,16 @@ def build_parser() -> argparse.ArgumentParser:
     verify = sub.add_parser("verify", help="check a trajectory from first principles")
     verify.add_argument("trajectory", type=Path, help="trajectory file: JSON, or CSV with the columns t,x,y,z,qx,qy,qz,qw (poses alone)")
     verify.add_argument("--task", type=Path, required=True, help="the task it was planned for (YAML)")
-    animate = sub.add_parser("animate", help="animate a trajectory (GIF, MP4), or draw it (PNG) or export it (GLB)",
+    animate = sub.add_parser("animate", help="animate a trajectory (GIF, MP4, HTML), or draw it (PNG) or export it (GLB)",
                              description="Render a trajectory file: .gif or .mp4 (needs ffmpeg) an animation with top "
                                          "and side views and the contact traces on the plane and on the object; "
-                                         ".png/.svg/.pdf a still summary; .glb a 3-D scene for any glTF viewer.")
+                                         ".png/.svg/.pdf a still summary; .glb a 3-D scene with a glTF animation of "
+                                         "the motion, for any glTF viewer; .html one self-contained page that plays "
+                                         "it in a browser (three.js embedded, works offline).")
     animate.add_argument("trajectory", type=Path, help="trajectory file: JSON, or CSV with the columns t,x,y,z,qx,qy,qz,qw (poses alone)")
     animate.add_argument("--task", type=Path, help="the task it was planned for (YAML): draws the obstacles")
-    animate.add_argument("-o", "--output", type=Path, required=True, help="file to write (.gif .mp4 .png .svg .pdf .glb)")
-    animate.add_argument("--frames", type=int, help="number of frames (animations: default ≤ 150; GLB: body poses)")
+    animate.add_argument("-o", "--output", type=Path, required=True, help="file to write (.gif .mp4 .png .svg .pdf .glb .html)")
+    animate.add_argument("--frames", type=int, help="number of frames (animations: default ≤ 150; GLB and HTML: snapshots of the body)")
     animate.add_argument("--fps", type=float, help="frames per second of an animation (default 20)")
     animate.set_defaults(run=_animate)
     bench = sub.add_parser("bench", help="compare planners on task files; Planner Arena database and a report",

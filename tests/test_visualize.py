@@ -3,9 +3,15 @@
 Small rolled paths (a few hundred samples) keep this file fast; everything is headless (Agg).
 """
 
+import base64
 import dataclasses
+import html
 import json
 import math
+import re
+import shutil
+import struct
+import subprocess
 
 import numpy as np
 import pytest
@@ -369,14 +375,15 @@ def test_glb_reloads_with_the_expected_geometry(tmp_path, ball_scene):
     scene = trimesh.load(out)
     assert isinstance(scene, trimesh.Scene)
     obstacles = set(task.world.names)
-    assert set(scene.geometry) == {"floor", "body", "goal", "trace_plane", "trace_object"} | obstacles
+    assert set(scene.geometry) == {"floor", "body", "body_snapshot", "goal", "trace_plane",
+                                   "trace_object"} | obstacles
     nodes = scene.graph.nodes_geometry
-    assert len(nodes) == 1 + len(obstacles) + 4 + 1 + 2
-    assert {f"body_{j:02d}" for j in range(4)} <= set(nodes)
+    assert len(nodes) == 1 + len(obstacles) + 1 + 4 + 1 + 2
+    assert {"body"} | {f"body_{j:02d}" for j in range(4)} <= set(nodes)
     # Node transforms: glTF's y-up root, then the body's pose (body to world).
     R, t = path.poses()
     T, geometry = scene.graph["body_03"]
-    assert geometry == "body"
+    assert geometry == "body_snapshot"
     pose = np.linalg.inv(scene_export._Z_UP_TO_Y_UP) @ T
     np.testing.assert_allclose(pose[:3, :3], R[-1], atol=1e-6)
     np.testing.assert_allclose(pose[:3, 3], t[-1], atol=1e-6)
@@ -397,7 +404,130 @@ def test_glb_without_a_task(tmp_path, ellipsoid_file):
     import trimesh
 
     scene = trimesh.load(visualize.export_glb(None, ellipsoid_file, tmp_path / "e.glb", frames=3))
+    assert set(scene.geometry) == {"floor", "body", "body_snapshot", "trace_plane", "trace_object"}
+    assert len(scene.graph.nodes_geometry) == 1 + 1 + 3 + 2
+    scene = trimesh.load(visualize.export_glb(None, ellipsoid_file, tmp_path / "e.glb", frames=0))
     assert set(scene.geometry) == {"floor", "body", "trace_plane", "trace_object"}
-    assert len(scene.graph.nodes_geometry) == 1 + 3 + 2
-    with pytest.raises(InvalidInputError, match="frames"):
-        visualize.export_glb(None, ellipsoid_file, tmp_path / "x.glb", frames=0)
+    for options in ({"frames": -1}, {"keyframes": 1}, {"frames": 2.5}):
+        with pytest.raises(InvalidInputError, match=next(iter(options))):
+            visualize.export_glb(None, ellipsoid_file, tmp_path / "x.glb", **options)
+
+
+def read_glb(data: bytes) -> tuple[dict, bytes]:
+    """A GLB's JSON document and binary chunk, by the glTF 2.0 container layout."""
+    magic, version, length = struct.unpack_from("<4sII", data, 0)
+    assert (magic, version, length) == (b"glTF", 2, len(data))
+    json_length, json_type = struct.unpack_from("<I4s", data, 12)
+    assert json_type == b"JSON"
+    bin_length, bin_type = struct.unpack_from("<I4s", data, 20 + json_length)
+    assert bin_type == b"BIN\0"
+    return json.loads(data[20:20 + json_length]), data[28 + json_length:28 + json_length + bin_length]
+
+
+def accessor_array(document: dict, binary: bytes, index: int) -> np.ndarray:
+    accessor = document["accessors"][index]
+    view = document["bufferViews"][accessor["bufferView"]]
+    assert accessor["componentType"] == 5126  # float32
+    width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}[accessor["type"]]
+    start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
+    return np.frombuffer(binary[start:start + accessor["count"] * width * 4], dtype="<f4").reshape(-1, width)
+
+
+def animation_keyframes(data: bytes):
+    """(times, translations, quaternions) of the GLB's animation ``rolling`` of node ``body``."""
+    document, binary = read_glb(data)
+    (animation,) = document["animations"]
+    assert animation["name"] == "rolling"
+    node = next(i for i, n in enumerate(document["nodes"]) if n.get("name") == "body")
+    assert "matrix" not in document["nodes"][node]  # an animated node has translation and rotation only
+    channels = {c["target"]["path"]: animation["samplers"][c["sampler"]] for c in animation["channels"]
+                if c["target"]["node"] == node}
+    assert set(channels) == {"translation", "rotation"}
+    assert channels["translation"]["input"] == channels["rotation"]["input"]
+    assert {c["interpolation"] for c in channels.values()} == {"LINEAR"}
+    accessor = document["accessors"][channels["translation"]["input"]]
+    times = accessor_array(document, binary, channels["translation"]["input"])[:, 0]
+    assert accessor["min"] == [float(times[0])] and accessor["max"] == [float(times[-1])]  # glTF asks for them
+    return (times, accessor_array(document, binary, channels["translation"]["output"]),
+            accessor_array(document, binary, channels["rotation"]["output"]))
+
+
+class TimedPath:
+    """A rolled path with a time for every sample, as RollingPlan.timed gives: slow at first."""
+
+    def __init__(self, path):
+        self.path, self.s, self.x, self.surface = path, path.s, path.x, path.surface
+        self.t = 10.0 * np.sqrt(path.s / path.s[-1])
+
+    def poses(self):
+        return self.path.poses()
+
+
+def test_glb_animation_moves_the_body_through_the_timed_poses(ball_scene):
+    """Every keyframe is a pose of the trajectory at that sample's own time."""
+    task, path, _ = ball_scene
+    timed = TimedPath(path)
+    data, info = scene_export.scene_glb(task, timed, keyframes=50)
+    times, translations, quaternions = animation_keyframes(data)
+    assert 10 < len(times) <= 50 and times[0] == 0.0 and np.all(np.diff(times) > 0)
+    assert times[-1] == pytest.approx(10.0) and info["duration"] == pytest.approx(10.0) and info["timed"]
+    R, t = path.poses()
+    for time, translation, q in zip(times, translations, quaternions):
+        k = int(np.argmin(np.abs(timed.t - time)))
+        assert abs(timed.t[k] - time) < 1e-5
+        np.testing.assert_allclose(translation, t[k], atol=1e-6)
+        rotation = orl.quaternion_to_matrix(q.astype(float) / np.linalg.norm(q))
+        assert orl.rotation_angle(rotation, R[k]) < 1e-5
+
+
+def test_an_untimed_trajectory_plays_at_the_default_top_speed(tmp_path, ellipsoid_file):
+    times, _, _ = animation_keyframes(visualize.export_glb(None, ellipsoid_file, tmp_path / "e.glb").read_bytes())
+    length = read_trajectory(ellipsoid_file).s[-1]
+    assert times[-1] == pytest.approx(length / orl.DEFAULT_EXECUTION_LIMITS.max_speed, rel=1e-6)
+
+
+# --------------------------------------------------------------------------- web page
+
+def page_parts(page: str) -> tuple[dict, dict]:
+    """The page's import map (module name → its source text) and its embedded plan."""
+    imports = json.loads(re.search(r'<script type="importmap">(.*?)</script>', page, re.S).group(1))["imports"]
+    prefix = "data:text/javascript;base64,"
+    assert all(url.startswith(prefix) for url in imports.values())  # embedded, never fetched
+    modules = {name: base64.b64decode(url[len(prefix):]).decode() for name, url in imports.items()}
+    plan = json.loads(re.search(r'<script id="plan" type="application/json">(.*?)</script>', page, re.S).group(1))
+    return modules, plan
+
+
+def test_the_page_embeds_three_js_and_the_animated_scene(tmp_path, ball_scene):
+    task, _, traj_file = ball_scene
+    out = visualize.render(task, traj_file, tmp_path / "plan.html")
+    assert _files(tmp_path) == ["plan.html"]
+    page = out.read_text()
+    assert not re.search(r"(src|href)\s*=\s*[\"']?(https?:)?//", page)  # nothing from the network
+    modules, plan = page_parts(page)
+    assert set(modules) == {"three", "three/addons/loaders/GLTFLoader.js", "three/addons/controls/OrbitControls.js",
+                            "three/addons/utils/BufferGeometryUtils.js"}
+    assert 'const t="160"' in modules["three"]  # three's REVISION: the pinned release
+    imported = {target for text in modules.values()  # every import is one the import map resolves
+                for target in re.findall(r"^\s*(?:import\b[^'\";]*|\}\s*)from\s*['\"]([^'\"]+)['\"]", text, re.M)}
+    assert imported == {"three", "three/addons/utils/BufferGeometryUtils.js"}
+    expected, info = scene_export.scene_glb(task, traj_file, frames=0)
+    assert base64.b64decode(plan["glb"]) == expected
+    assert plan["key_t"] == info["key_t"] and plan["trace_s"] == info["trace_s"]
+    assert f"<title>{html.escape(info['title'])}</title>" in page
+
+
+@pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is not installed")
+def test_the_page_plays_in_a_headless_browser(tmp_path, ball_scene):
+    """Chromium (software WebGL) opens the page from its file, three.js's glTF loader parses the
+    scene and its animation starts: the page says so in its body's attributes."""
+    task, _, traj_file = ball_scene
+    out = visualize.export_page(task, traj_file, tmp_path / "plan.html")
+    dom = subprocess.run(["chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader",
+                          "--enable-unsafe-swiftshader", "--virtual-time-budget=10000", "--dump-dom", out.as_uri()],
+                         capture_output=True, text=True, timeout=120).stdout
+    body = re.search(r"<body[^>]*>", dom).group(0)
+    assert 'data-status="ready"' in body, body
+    duration = float(re.search(r'data-duration="([^"]+)"', body).group(1))
+    assert duration == pytest.approx(read_trajectory(traj_file).s[-1] / orl.DEFAULT_EXECUTION_LIMITS.max_speed,
+                                     rel=1e-5)

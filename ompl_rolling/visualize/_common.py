@@ -50,6 +50,15 @@ class _Traj:
     object: dict
     source: str
     surface: object = None  # when the trajectory knows it (RolledPath, RollingPlan)
+    time: np.ndarray | None = None  # the samples' times (s), when timed
+
+    def motion_times(self) -> np.ndarray:
+        """The time of every sample (s) for playing the motion: its own when timed (``plan``
+        times its files), else the rolled length at the default execution limits' top speed."""
+        if self.time is not None:
+            return self.time - self.time[0]
+        from ..kinematics.timing import DEFAULT_EXECUTION_LIMITS
+        return (self.s - self.s[0]) / DEFAULT_EXECUTION_LIMITS.max_speed
 
     @property
     def rolled_length(self) -> float:
@@ -69,6 +78,8 @@ class _Traj:
 def _as_traj(trajectory, task=None) -> _Traj:
     from ..trajectory import TrajectoryData, object_description, read_trajectory, surface_from_description
 
+    if isinstance(trajectory, _Traj):
+        return trajectory
     if isinstance(trajectory, (str, os.PathLike)):
         trajectory = read_trajectory(trajectory)
     if isinstance(trajectory, TrajectoryData) and trajectory.contact is None:  # made elsewhere: poses only
@@ -79,7 +90,8 @@ def _as_traj(trajectory, task=None) -> _Traj:
         trajectory = trajectory.with_contacts(surface)
     if isinstance(trajectory, TrajectoryData):
         return _Traj(trajectory.s, trajectory.R, trajectory.t, trajectory.contact, trajectory.status,
-                     trajectory.final_error, trajectory.stats, trajectory.object, trajectory.source)
+                     trajectory.final_error, trajectory.stats, trajectory.object, trajectory.source,
+                     time=trajectory.time)
     if hasattr(trajectory, "poses") and hasattr(trajectory, "x") and hasattr(trajectory, "s"):
         R, t = trajectory.poses()
         stats = dict(getattr(trajectory, "stats", {}) or {})
@@ -88,7 +100,8 @@ def _as_traj(trajectory, task=None) -> _Traj:
         return _Traj(np.asarray(trajectory.s, float), np.asarray(R, float), np.asarray(t, float),
                      np.asarray(trajectory.x, float), getattr(trajectory, "status", None),
                      dict(getattr(trajectory, "final_error", {}) or {}), stats,
-                     object_description(surface) if surface is not None else {}, "", surface)
+                     object_description(surface) if surface is not None else {}, "", surface,
+                     time=getattr(trajectory, "t", None))
     raise InvalidInputError("trajectory", type(trajectory).__name__,
                             "expected a TrajectoryData, a trajectory file's path, a RolledPath or a RollingPlan")
 

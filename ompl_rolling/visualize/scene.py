@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import json
 import math
-import os
+import struct
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..kinematics.pose import matrix_to_quaternion
+from ..trajectory import write_bytes_atomic
 from ._common import (_as_traj, _BodyModel, _CEILING, _check_suffix, _cmap, _decimate, _FLOOR, _GOAL, _instants,
-                      _OBSTACLE, _scene, SCENE_SUFFIXES, _temporary_beside, _WALL)
+                      _OBSTACLE, _PALE_BODY, _scene, SCENE_SUFFIXES, _title, _WALL)
 
 
 def _rgba(colour, alpha: float = 1.0) -> list[int]:
@@ -68,7 +71,8 @@ def _tube(points: np.ndarray, up: np.ndarray, radius: float, sides: int = 6):
     i = np.arange(n - 1)[:, None] * sides
     j = np.arange(sides)[None, :]
     a, b_, c, d = i + j, i + (j + 1) % sides, i + sides + j, i + sides + (j + 1) % sides
-    faces = np.concatenate([np.stack([a, b_, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
+    # Segment by segment (2 × sides triangles each), so that a prefix of the faces is a prefix of the tube.
+    faces = np.concatenate([np.stack([a, b_, d], -1), np.stack([a, d, c], -1)], axis=1).reshape(-1, 3)
     return trimesh.Trimesh(vertices, faces, process=False)
 
 
@@ -79,11 +83,60 @@ def _pose_matrix(R, t) -> np.ndarray:
     return T
 
 
+def _add_animation(glb: bytes, node_name: str, times, translations, quaternions) -> bytes:
+    """``glb`` with a glTF animation ``rolling`` of the node ``node_name``: its translation
+    and rotation (quaternions x, y, z, w) at ``times`` (s), linearly interpolated.
+
+    trimesh writes no animations: the keyframes are appended to the binary chunk as three
+    float32 accessors, and the node's ``matrix`` becomes translation and rotation (glTF
+    animates only those)."""
+    magic, version, _ = struct.unpack_from("<4sII", glb, 0)
+    json_length, json_type = struct.unpack_from("<I4s", glb, 12)
+    if magic != b"glTF" or version != 2 or json_type != b"JSON":  # pragma: no cover - trimesh's own output
+        raise ValueError("not a glTF 2 binary")
+    document = json.loads(glb[20:20 + json_length])
+    rest = glb[20 + json_length:]
+    binary = b""
+    if rest:
+        bin_length, bin_type = struct.unpack_from("<I4s", rest, 0)
+        binary = rest[8:8 + bin_length]
+    arrays = [np.asarray(times, dtype="<f4"), np.asarray(translations, dtype="<f4"),
+              np.asarray(quaternions, dtype="<f4")]
+    document.setdefault("bufferViews", [])
+    first_accessor = len(document.setdefault("accessors", []))
+    for array, kind in zip(arrays, ("SCALAR", "VEC3", "VEC4")):
+        binary += b"\0" * (-len(binary) % 4)
+        document["bufferViews"].append({"buffer": 0, "byteOffset": len(binary), "byteLength": array.nbytes})
+        accessor = {"bufferView": len(document["bufferViews"]) - 1, "componentType": 5126, "count": len(array),
+                    "type": kind}
+        if kind == "SCALAR":  # an animation's input needs its range
+            accessor.update(min=[float(array.min())], max=[float(array.max())])
+        document["accessors"].append(accessor)
+        binary += array.tobytes()
+    binary += b"\0" * (-len(binary) % 4)
+    document["buffers"] = [{"byteLength": len(binary)}]
+    node = next(i for i, n in enumerate(document["nodes"]) if n.get("name") == node_name)
+    document["nodes"][node].pop("matrix", None)
+    document["nodes"][node].update(translation=arrays[1][0].tolist(), rotation=arrays[2][0].tolist())
+    document.setdefault("animations", []).append({
+        "name": "rolling",
+        "samplers": [{"input": first_accessor, "output": first_accessor + k, "interpolation": "LINEAR"}
+                     for k in (1, 2)],
+        "channels": [{"sampler": 0, "target": {"node": node, "path": "translation"}},
+                     {"sampler": 1, "target": {"node": node, "path": "rotation"}}]})
+    text = json.dumps(document, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)
+    total = 12 + 8 + len(text) + 8 + len(binary)
+    return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<I4s", len(text), b"JSON") + text
+            + struct.pack("<I4s", len(binary), b"BIN\0") + binary)
+
+
 #: glTF is y-up: the root node turns the package's z-up world into it.
 _Z_UP_TO_Y_UP = np.array([[1.0, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]])
 
 
-def export_glb(task, trajectory, path, *, frames: int = 12, trace_points: int = 6000) -> Path:
+def export_glb(task, trajectory, path, *, frames: int = 12, trace_points: int = 6000,
+               keyframes: int = 4000) -> Path:
     """Write a 3-D scene of the plan as glTF binary (``.glb``), atomically.
 
     Nodes (all under the root ``z_up``, which turns the z-up world into glTF's y-up; world
@@ -93,23 +146,38 @@ def export_glb(task, trajectory, path, *, frames: int = 12, trace_points: int = 
     - ``obstacles[i] (kind)`` (or the obstacle's name): boxes, cylinders and meshes as they are;
       half-spaces as slabs 1 cm thick on their forbidden side, clipped to the view (walls and
       ceilings half transparent);
-    - ``body_00`` … : the body at ``frames`` poses along the path, evenly spread in rolled
-      length (one mesh, ``body``, shared: coloured quadrants show its rotation);
+    - ``body``: the body (coloured quadrants show its rotation), at the start pose and moved by
+      the glTF animation ``rolling``: its translation and rotation at up to ``keyframes``
+      samples, evenly spread in rolled length, at the samples' times (a timed trajectory's
+      ``t``; else the rolled length at 0.1 m/s), interpolated linearly (rotations by slerp);
+    - ``body_00`` … : the body, pale and transparent, at ``frames`` poses along the path,
+      evenly spread in rolled length (one mesh, ``body_snapshot``, shared; none for 0);
     - ``goal``: the goal pose, transparent (when the task is given);
     - ``trace_plane``: the contact trace on the plane, a thin tube (at most ``trace_points``
-      points); ``trace_object``: the contact trace on the object's surface, drawn on the
-      body at its last pose.
+      points); ``trace_object``: the contact trace on the object's surface, a child of
+      ``body`` (it moves with it).
 
-    Geometries: ``floor``, one per obstacle, ``body``, ``goal`` (with a task), ``trace_plane``,
-    ``trace_object``. ``trimesh.load(path)`` reads it back as a Scene.
+    Geometries: ``floor``, one per obstacle, ``body``, ``body_snapshot`` (when ``frames``),
+    ``goal`` (with a task), ``trace_plane``, ``trace_object``. ``trimesh.load(path)`` reads it back as a Scene.
     """
+    path = _check_suffix(path, SCENE_SUFFIXES, "a 3-D scene")
+    data, _ = scene_glb(task, trajectory, frames=frames, trace_points=trace_points, keyframes=keyframes)
+    return write_bytes_atomic(data, path)
+
+
+def scene_glb(task, trajectory, *, frames: int = 12, trace_points: int = 6000,
+              keyframes: int = 4000) -> tuple[bytes, dict]:
+    """The scene of :func:`export_glb` as bytes, and what a player needs besides:
+    ``{"trace_s": rolled length at each point of the traces, "key_s", "key_t": rolled length
+    and time of each keyframe, "rolled_length": m, "duration": s, "timed": bool, "title": the
+    summary's title line}``."""
     import trimesh
 
     from ..world import Box, Cylinder, HalfSpace, Mesh
 
-    path = _check_suffix(path, SCENE_SUFFIXES, "a 3-D scene")
-    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
-        raise InvalidInputError("frames", frames, "expected a positive integer")
+    for name, value, least in (("frames", frames, 0), ("keyframes", keyframes, 2)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+            raise InvalidInputError(name, value, f"expected an integer ≥ {least}")
     traj = _as_traj(trajectory, task)
     scene = _scene(task, traj)
     body = scene.body
@@ -163,12 +231,15 @@ def export_glb(task, trajectory, path, *, frames: int = 12, trace_points: int = 
     body_mesh = trimesh.Trimesh(fine.vertices, fine.faces, process=False)
     body_mesh.visual.face_colors = np.column_stack([np.round(255 * fine.quadrant_colours),
                                                     np.full(len(fine.faces), 255)]).astype(np.uint8)
-    for j, k in enumerate(_instants(traj.s, frames)):
+    add(body_mesh, "body", transform=_pose_matrix(traj.R[0], traj.t[0]))  # the moving one: see _add_animation
+    snapshot = body_mesh.copy()
+    snapshot.visual = _material(_PALE_BODY, alpha=0.35)
+    for j, k in enumerate(_instants(traj.s, frames) if frames else []):
         if j == 0:
-            add(body_mesh, "body", node="body_00", transform=_pose_matrix(traj.R[k], traj.t[k]))
+            add(snapshot, "body_snapshot", node="body_00", transform=_pose_matrix(traj.R[k], traj.t[k]))
         else:  # more instances of the same mesh
             out.graph.update(frame_from="z_up", frame_to=f"body_{j:02d}", matrix=_pose_matrix(traj.R[k], traj.t[k]),
-                             geometry="body")
+                             geometry="body_snapshot")
     if scene.goal_pose is not None:
         ghost = body_mesh.copy()
         ghost.visual = _material(_GOAL, alpha=0.3)
@@ -188,17 +259,13 @@ def export_glb(task, trajectory, path, *, frames: int = 12, trace_points: int = 
         on_body = q[keep] + 0.6 * radius * normals[keep]
         tube = _tube(on_body, normals[keep], 0.6 * radius)
         tube.visual.vertex_colors = np.repeat(np.round(255 * colours).astype(np.uint8), 6, axis=0)
-        add(tube, "trace_object", transform=_pose_matrix(traj.R[-1], traj.t[-1]))
+        out.add_geometry(tube, geom_name="trace_object", node_name="trace_object", parent_node_name="body")
 
-    data = out.export(file_type="glb")
-    tmp = _temporary_beside(path)
-    try:
-        with open(tmp, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    keys = _decimate(traj.s, max(float(traj.s[-1] - traj.s[0]) / max(keyframes - 1, 1), 1e-12))
+    keys = keys[np.concatenate([[True], np.diff(traj.motion_times()[keys].astype(np.float32)) > 0])]  # glTF: rising
+    times = traj.motion_times()
+    data = _add_animation(out.export(file_type="glb"), "body", times[keys], traj.t[keys],
+                          matrix_to_quaternion(traj.R[keys]))
+    return data, {"trace_s": traj.s[keep].tolist() if len(keep) >= 2 else [], "key_s": traj.s[keys].tolist(),
+                  "key_t": times[keys].tolist(), "rolled_length": float(traj.s[-1] - traj.s[0]),
+                  "duration": float(times[-1]), "timed": traj.time is not None, "title": _title(scene)}
