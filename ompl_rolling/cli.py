@@ -367,8 +367,18 @@ def main(argv=None) -> int:
     trajectory is written and the exit code is 3) prints one line, writes nothing more and
     exits with 130 (128 + SIGINT), without a traceback."""
     args = build_parser().parse_args(argv)
-    from .errors import OmplRollingError
+    import warnings
+
+    from .errors import InputWarning, OmplRollingError
+
+    def show(message, category, *rest, **kw):
+        if issubclass(category, InputWarning):
+            print(f"ompl-rolling: warning: {message}", file=sys.stderr)
+        else:
+            default_show(message, category, *rest, **kw)
+    default_show = warnings.showwarning
     try:
+        warnings.showwarning = show
         return args.run(args)
     except OmplRollingError as exc:  # bad input (the ValueError kinds): one line, no traceback
         if not isinstance(exc, ValueError):
@@ -385,6 +395,8 @@ def main(argv=None) -> int:
             raise
         print(f"ompl-rolling: interrupted ({args.command} stopped; nothing more written)", file=sys.stderr)
         return 130
+    finally:
+        warnings.showwarning = default_show
 
 
 if __name__ == "__main__":

@@ -85,3 +85,8 @@ class NumericalFailure(OmplRollingError, ArithmeticError):
 
 class GeodesicNotFound(NumericalFailure):
     """The logarithm map (shooting for the geodesic between two points) failed."""
+
+
+class InputWarning(UserWarning):
+    """Input that was taken after a small correction (a quaternion normalised): the message
+    names the field and what was done. The command line prints it as one ``warning:`` line."""

@@ -18,7 +18,13 @@ Units: metres and radians. Numbers must be finite and at most 1e6 in magnitude;
 the object's sizes at least 1e-6 m.
 
 ``object``
-    ``{shape: sphere, radius}`` or ``{shape: ellipsoid, semi_axes: [a, b, c]}`` (along body x, y, z).
+    ``{shape: sphere, radius}`` or ``{shape: ellipsoid, semi_axes: [a, b, c]}`` (along body x, y, z),
+    or a user's surface: ``{shape: parametric, module: egg.py, function: egg, parameters: {...}}``,
+    the surface (a :class:`~ompl_rolling.geometry.surface.ParametricSurface`, say) that the
+    function returns when called with the parameters as keyword arguments (default none). The
+    module is a Python file in the task's folder (or below it; nothing outside is loaded).
+    Loading the task **runs that file's code**: load only tasks whose modules you trust.
+    Trajectory files record the module, the function, the parameters and the file's SHA-256.
 ``workspace.bounds`` (required)
     ``{x: [lo, hi], y: [lo, hi]}``, lo < hi: where the contact point may be.
 ``workspace.obstacles`` (default ``[]``)
@@ -34,7 +40,10 @@ the object's sizes at least 1e-6 m.
     The floor ``z = 0`` is not an obstacle.
 ``start``, ``goal`` (required)
     Physical: ``{orientation: [x, y, z, w], contact: [x, y]}``: the body with that
-    orientation resting on ``z = 0``, its lowest point at ``contact``. Or a chart
+    orientation resting on ``z = 0``, its lowest point at ``contact``. The orientation
+    (body to world) is a unit quaternion (a length within 1e-4 of 1 is normalised, with a
+    warning beyond 1e-6; further is an error), an axis and angle ``{axis: [x, y, z], angle:
+    rad}``, or a turn about the vertical ``{yaw: rad}``. Or a chart
     state ``{u: [u1, u2], x: [x1, x2], psi: ψ}``.
 ``execution`` (optional)
     What the robot executing the plan can do, for the plan's timing: ``max_speed`` (m/s)
@@ -68,20 +77,24 @@ orientation, a start or goal contact outside the bounds or outside the chart's d
 
 from __future__ import annotations
 
-import math
+import hashlib
 import numbers
 import os
 import re
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import yaml
+from scipy.spatial.transform import Rotation
 
-from .errors import ChartDomainError, InvalidInputError, NumericalFailure, short_repr
+from .errors import ChartDomainError, InputWarning, InvalidInputError, NumericalFailure, short_repr
 from .geometry.surface import Ellipsoid, Sphere, Surface
-from .kinematics.pose import UNIT_QUATERNION_TOLERANCE, contact_state, quaternion_to_matrix, state_to_pose
+from .kinematics.pose import (UNIT_QUATERNION_SILENT, UNIT_QUATERNION_TOLERANCE, contact_state, quaternion_to_matrix,
+                              state_to_pose)
 from .kinematics.rolling import RollingState
 from .kinematics.timing import LIMIT_FIELDS, ExecutionLimits
 from .local.families import FAMILIES
@@ -419,6 +432,51 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
     return Task(surface, world, start, goal, start_pose, goal_pose, tolerance, planner, source, execution)
 
 
+class _UserCodeError(Exception):
+    def __init__(self, field: str, reason: str):
+        super().__init__(reason)
+        self.field, self.reason = field, reason
+
+
+#: Surfaces made by user modules, by (file, its SHA-256, function, parameters): a task loaded
+#: again (each run of a benchmark) reuses the surface instead of compiling its chart again.
+_USER_SURFACES: dict = {}
+
+
+def _user_surface(path: Path, function: str, parameters: dict) -> Surface:
+    import importlib.util
+
+    source = path.read_bytes()
+    key = (str(path), hashlib.sha256(source).hexdigest(), function, repr(sorted(parameters.items())))
+    if key in _USER_SURFACES:
+        return _USER_SURFACES[key]
+
+    def why(exc: BaseException) -> str:
+        text = " ".join(str(exc).split())
+        return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+    spec = importlib.util.spec_from_file_location(f"ompl_rolling_user_{key[1][:16]}", path)
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:  # noqa: BLE001 - the user's code: any failure is a bad task
+        raise _UserCodeError("object.module", f"importing it raised {why(exc)}") from None
+    make = getattr(module, function, None)
+    if not callable(make):
+        raise _UserCodeError("object.function", f"{path.name} has no function of that name")
+    try:
+        surface = make(**parameters)
+    except InvalidInputError as exc:
+        raise _UserCodeError("object.parameters", f"{function} refused them: {exc}") from None
+    except Exception as exc:  # noqa: BLE001
+        raise _UserCodeError("object.function", f"calling it raised {why(exc)}") from None
+    if not isinstance(surface, Surface):
+        raise _UserCodeError("object.function", f"expected it to return a Surface (a ParametricSurface, Sphere or "
+                                                f"Ellipsoid), not {type(surface).__name__}")
+    _USER_SURFACES[key] = surface
+    return surface
+
+
 def _plain(value):
     if isinstance(value, np.ndarray):
         return value.tolist()
@@ -475,13 +533,16 @@ class _Parser:
         return value
 
     # -- sections ---------------------------------------------------------------------
-    _SHAPES = ("sphere", "ellipsoid")
+    _SHAPES = ("sphere", "ellipsoid", "parametric")
 
     def surface(self, raw) -> Surface:
         if isinstance(raw, dict) and "shape" in raw and not (isinstance(raw["shape"], str)
                                                              and raw["shape"] in self._SHAPES):
             # The shape first: the keys of an unknown shape ({shape: cube, size: 0.2}) are not the error.
-            raise self.error("object.shape", raw["shape"], "expected sphere or ellipsoid")
+            raise self.error("object.shape", raw["shape"], "expected sphere, ellipsoid or parametric")
+        if isinstance(raw, dict) and raw.get("shape") == "parametric":
+            m = self.mapping("object", raw, required=("shape", "module", "function"), optional=("parameters",))
+            return self.user_surface(m["module"], m["function"], m.get("parameters", {}))
         if isinstance(raw, dict) and raw.get("shape") == "sphere":
             m = self.mapping("object", raw, required=("shape", "radius"))
             radius = self.num("object.radius", m["radius"], positive=True)
@@ -496,7 +557,32 @@ class _Parser:
             with self.under("object"):
                 return Ellipsoid(axes)
         m = self.mapping("object", raw, required=("shape",), optional=("radius", "semi_axes"))  # raises
-        raise self.error("object.shape", m["shape"], "expected sphere or ellipsoid")
+        raise self.error("object.shape", m["shape"], "expected sphere, ellipsoid or parametric")
+
+    def user_surface(self, module, function, parameters) -> Surface:
+        """The surface ``function(**parameters)`` of a Python file in the task's folder returns
+        (running that file's code: see the module docstring)."""
+        folder = Path(self.base_dir).resolve()
+        if not isinstance(module, str) or not module.endswith(".py"):
+            raise self.error("object.module", module, "expected the name of a Python file (.py) in the task's folder")
+        path = (folder / module).resolve()
+        if not path.is_relative_to(folder):
+            raise self.error("object.module", module, f"expected a file in the task's folder {folder} (user code is "
+                                                      "loaded from there only)")
+        if not path.is_file():
+            raise self.error("object.module", module, f"no such file in {folder}")
+        if not isinstance(function, str) or not function.isidentifier():
+            raise self.error("object.function", function, "expected the name of a function of the module")
+        if not isinstance(parameters, dict) or not all(isinstance(k, str) and k.isidentifier() for k in parameters):
+            raise self.error("object.parameters", parameters, "expected a mapping of keyword arguments")
+        try:
+            surface = _user_surface(path, function, parameters)
+        except _UserCodeError as err:
+            raise self.error(err.field, {"module": module, "function": function,
+                                         "parameters": parameters}[err.field.split(".")[1]], err.reason) from None
+        surface.description = {"shape": "parametric", "module": module, "function": function,
+                               "parameters": parameters, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+        return surface
 
     def bounds(self, raw) -> PlaneBounds:
         m = self.mapping("workspace.bounds", raw, required=("x", "y"))
@@ -542,20 +628,40 @@ class _Parser:
                 raise self.error(err.field, err.value, f"contact {err.reason}") from None
             return RollingState.of(surface.domain.wrap(u), x, psi), (R, x), f"{name}.x"
         m = self.mapping(name, raw, required=pose_keys)
-        q = np.array(self.vec(f"{name}.orientation", m["orientation"], 4))
+        R = self.orientation(f"{name}.orientation", m["orientation"])
         contact = np.array(self.vec(f"{name}.contact", m["contact"], 2))
-        norm = float(np.linalg.norm(q)) if np.all(np.isfinite(q)) else math.nan
-        if not abs(norm - 1.0) <= UNIT_QUATERNION_TOLERANCE:  # not normalised: another rotation may be meant
-            raise self.error(f"{name}.orientation", m["orientation"],
-                             f"expected a unit quaternion [x, y, z, w] (its length is {norm:.6g})")
-        with self.under(""):  # quaternion_to_matrix names the field itself
-            R = quaternion_to_matrix(q, field=f"{name}.orientation")
         try:
             u, x, psi = contact_state(surface, R, contact)
         except (ChartDomainError, NumericalFailure) as err:
             reason = err.reason if isinstance(err, InvalidInputError) else str(err)
             raise self.error(name, raw, f"resting contact outside the chart domain: {reason}") from None
         return RollingState.of(u, x, float(psi)), (R, contact), f"{name}.contact"
+
+    def orientation(self, field: str, raw) -> np.ndarray:
+        """Rotation matrix (body to world) of a quaternion ``[x, y, z, w]``, an axis and angle
+        ``{axis: [x, y, z], angle: rad}`` or a turn about the vertical ``{yaw: rad}``."""
+        if isinstance(raw, dict):
+            if "yaw" in raw:
+                m = self.mapping(field, raw, required=("yaw",))
+                return Rotation.from_rotvec([0.0, 0.0, self.num(f"{field}.yaw", m["yaw"])]).as_matrix()
+            m = self.mapping(field, raw, required=("axis", "angle"))
+            axis = np.array(self.vec(f"{field}.axis", m["axis"], 3))
+            angle = self.num(f"{field}.angle", m["angle"])
+            length = float(np.linalg.norm(axis))
+            if not length > 0:
+                raise self.error(f"{field}.axis", m["axis"], "expected a non-zero axis")
+            return Rotation.from_rotvec(axis / length * angle).as_matrix()
+        if not isinstance(raw, list):
+            raise self.error(field, raw, "expected a quaternion [x, y, z, w], {axis: [x, y, z], angle: a} or {yaw: a}")
+        q = np.array(self.vec(field, raw, 4))
+        norm = float(np.linalg.norm(q))
+        if not abs(norm - 1.0) <= UNIT_QUATERNION_TOLERANCE:  # not normalised: another rotation may be meant
+            raise self.error(field, raw, f"expected a unit quaternion [x, y, z, w] (its length is {norm:.6g})")
+        if abs(norm - 1.0) > UNIT_QUATERNION_SILENT:
+            warnings.warn(InputWarning(f"{self.source}: {field}: a quaternion of length {norm:.9g}, normalised"),
+                          stacklevel=2)
+        with self.under(""):  # quaternion_to_matrix names the field itself
+            return quaternion_to_matrix(q, field=field)
 
     def tolerance(self, raw) -> Tolerance:
         m = self.mapping("tolerance", raw, optional=("position", "orientation"))

@@ -34,7 +34,11 @@ def sample_spacing(surface, max_step: float | None = None) -> float:
 
 
 def object_description(surface) -> dict:
-    """The object as the task and trajectory files describe it."""
+    """The object as the task and trajectory files describe it (a user's surface loaded from a
+    task file: its module, function, parameters and the module's SHA-256)."""
+    description = getattr(surface, "description", None)
+    if description:
+        return dict(description)
     radius = getattr(surface, "radius", None)
     if radius is not None:
         return {"shape": "sphere", "radius": radius}

@@ -132,9 +132,9 @@ TABLE = {
                                        "18446744073709551616"),
     "planner_local_mode_bad.yaml": bad("planner.local.mode: expected one of tuned, paper", "(got 'exact')"),
     # ---- unknown shape or obstacle type, mesh files
-    "unknown_shape.yaml": bad("object.shape: expected sphere or ellipsoid", "(got 'cone')"),
+    "unknown_shape.yaml": bad("object.shape: expected sphere, ellipsoid or parametric", "(got 'cone')"),
     # The unknown shape is the root cause, not its keys ({shape: cube, size: 0.2}).
-    "unknown_shape_with_its_own_keys.yaml": bad("object.shape: expected sphere or ellipsoid", "'cube'"),
+    "unknown_shape_with_its_own_keys.yaml": bad("object.shape: expected sphere, ellipsoid or parametric", "'cube'"),
     "unknown_obstacle_type.yaml": bad("workspace.obstacles[1].type: expected one of box, halfspace, cylinder, mesh",
                                       "(got 'wall')"),
     "mesh_missing_file.yaml": bad("workspace.obstacles[0].file: no such file",

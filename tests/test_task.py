@@ -10,6 +10,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from ompl_rolling.errors import InputWarning
 from ompl_rolling.geometry.surface import Ellipsoid, Sphere
 from ompl_rolling.kinematics.pose import matrix_to_quaternion, quaternion_to_matrix, state_to_pose
 from ompl_rolling.task import PlannerOptions, Task, TaskError, Tolerance, load_task, parse_task
@@ -122,7 +123,8 @@ def test_yaml_conveniences(tmp_path):
                            "{type: cylinder, center: [0.9, -0.2, 0.1], radius: 0.02, height: 0.2, name: post}")
     text = text.replace("position: 1.0e-3", "position: 2e-3").replace("[0, 0, 0, 1]", "[0, 0, 0, 1.00005]")
     (tmp_path / "t.yaml").write_text(text)
-    task = load_task(tmp_path / "t.yaml")
+    with pytest.warns(InputWarning, match="start.orientation: a quaternion of length 1.00005, normalised"):
+        task = load_task(tmp_path / "t.yaml")
     assert task.tolerance.position == 2e-3
     np.testing.assert_allclose(task.start_pose[0], np.eye(3), atol=1e-15)
     assert task.world.names[2] == "post"
@@ -185,7 +187,7 @@ BAD_MAPPINGS = [
     (_set("object", {"radius": 0.1}), ["object.shape: missing required field"]),
     # wrong types and shapes
     (_set("object", "sphere"), ["object: expected a mapping", "'sphere'"]),
-    (_set("object.shape", "cube"), ["object.shape: expected sphere or ellipsoid", "'cube'"]),
+    (_set("object.shape", "cube"), ["object.shape: expected sphere, ellipsoid or parametric", "'cube'"]),
     (_set("object", {"shape": "sphere", "radius": "0.1"}), ["object.radius: expected a number", "'0.1'"]),
     (_set("object.semi_axes", [0.15, 0.15]), ["object.semi_axes: expected a list of 3 numbers", "[0.15, 0.15]"]),
     (_set("object.semi_axes", [0.15, "a", 0.1]), ["object.semi_axes", "'a'"]),

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidInputError, NumericalFailure
+from ..errors import ChartDomainError, InvalidInputError, NumericalFailure
 from ..kinematics.timing import DEFAULT_EXECUTION_LIMITS
 
 #: A task set: files ``NAME_00.yaml``, ``NAME_01.yaml``, ... are samples of one kind of task.
@@ -164,12 +164,23 @@ def body_scales(surface) -> tuple[float, float]:
     """(half the smallest width, the smallest radius of curvature) of the body (m), from its
     support function h: min over n of (h(n) + h(−n)) / 2, and of the smaller tangential
     eigenvalue of h's Hessian. For an ellipsoid a ≥ b ≥ c: c and c² / a; for a ball r and r.
-    Sampled on the coordinate axes and a Fibonacci sphere, so for other bodies each may
-    exceed its true minimum by a little."""
+    Sampled on the coordinate axes and a Fibonacci sphere (less the directions whose support
+    point a user's chart leaves out), so for other bodies each may exceed its true minimum by
+    a little."""
     from ..verification import body_of
 
-    body = body_of(surface)  # its support map has no chart, hence no poles
+    body = body_of(surface)  # a built-in body's support map has no chart, hence no poles
     normals = _sample_directions()
+    try:
+        body.support(np.concatenate([normals, -normals]))
+    except ChartDomainError:  # a user's chart leaves its poles out: drop the directions they answer
+        def answered(n):
+            try:
+                body.support(np.array([n, -n]))
+                return True
+            except ChartDomainError:
+                return False
+        normals = normals[[answered(n) for n in normals]]
 
     def support(n):
         points, _ = body.support(n)

@@ -76,9 +76,13 @@ def resting_translation(surface: Surface, R, contact) -> np.ndarray:
     return state_to_pose(surface, u, x, psi)[1]
 
 
-#: How far from 1 the length of a given quaternion may be: numbers written with six significant
-#: digits pass; a quaternion meant as another rotation than its normalisation does not.
+#: How far from 1 the length of a given quaternion may be: components written with four
+#: decimals pass (each off by at most 5e-5, the length by at most 1e-4); a quaternion meant as another rotation
+#: than its normalisation does not. Lengths further from 1 than UNIT_QUATERNION_SILENT are
+#: normalised with an :class:`~ompl_rolling.errors.InputWarning`.
 UNIT_QUATERNION_TOLERANCE = 1e-4
+#: Round-off of quaternions written with eight or more digits: normalised silently.
+UNIT_QUATERNION_SILENT = 1e-6
 
 
 def quaternion_to_matrix(q, field: str = "orientation") -> np.ndarray:

@@ -117,8 +117,14 @@ def _surface_of(task, traj: _Traj):
     surface = surface_from_description(obj)
     if surface is not None:
         return surface
-    raise InvalidInputError("task", None, f"needed to draw this object ({obj.get('shape', 'unknown shape')}): "
+    raise InvalidInputError("task", None, f"needed to draw this object ({_described(obj)}): "
                                           "give the task it was planned for")
+
+
+def _described(obj: dict) -> str:
+    if obj.get("shape") == "parametric" and "module" in obj:
+        return f"parametric: {obj.get('function')} of {obj.get('module')}"
+    return obj.get("shape", "unknown shape")
 
 
 def _check_suffix(path, allowed, what: str) -> Path:
