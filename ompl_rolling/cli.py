@@ -1,4 +1,4 @@
-"""Command line: ``ompl-rolling plan | verify | animate | bench | info`` (``--help`` on each).
+"""Command line: ``ompl-rolling plan | verify | animate | bench | info | schema`` (``--help`` on each).
 
 Exit codes: 0 success; 1 a trajectory that fails verification (``bench``: a motion that
 failed the verifier, or a run that raised); 2 bad input (one line naming the field and the
@@ -44,6 +44,12 @@ def _info(args) -> int:
         kernel_cache.ensure_warm()
     state = "warm" if kernel_cache.is_warm() else "not compiled yet (the first plan compiles; or run `ompl-rolling info --warm`)"
     print(f"kernel cache: {', '.join(map(str, kernel_cache.cache_folders()))}: {state}")
+    return EXIT_OK
+
+
+def _schema(args) -> int:
+    from .task_format import json_schema
+    print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
     return EXIT_OK
 
 
@@ -302,6 +308,11 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="versions, surfaces, the planners of this OMPL build and the kernel cache")
     info.add_argument("--warm", action="store_true", help="compile the numba kernels now (once per machine)")
     info.set_defaults(run=_info)
+    schema = sub.add_parser("schema", help="print the JSON Schema of task files (for editors)",
+                            description="Print the task format as a JSON Schema (draft 2020-12), for editors to "
+                                        "complete and check task files: e.g. `ompl-rolling schema > task.schema.json`, "
+                                        "then `# yaml-language-server: $schema=task.schema.json` atop a task.")
+    schema.set_defaults(run=_schema)
     plan = sub.add_parser("plan", help="plan a task file and write the trajectory")
     plan.add_argument("task", type=Path, help="task file (YAML)")
     plan.add_argument("--out", type=Path, required=True,

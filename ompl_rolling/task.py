@@ -91,12 +91,13 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation
 
+from . import task_format as fmt
 from .errors import ChartDomainError, InputWarning, InvalidInputError, NumericalFailure, short_repr
 from .geometry.surface import Ellipsoid, Sphere, Surface
 from .kinematics.pose import (UNIT_QUATERNION_SILENT, UNIT_QUATERNION_TOLERANCE, contact_state, quaternion_to_matrix,
                               state_to_pose)
 from .kinematics.rolling import RollingState
-from .kinematics.timing import LIMIT_FIELDS, ExecutionLimits
+from .kinematics.timing import ExecutionLimits
 from .local.families import FAMILIES
 from .local.planner import MODES, QUANTA, default_neighbourhood
 from .world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
@@ -396,8 +397,7 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
         Bad input or an impossible task; the message names the field path and value.
     """
     p = _Parser(source, base_dir)
-    top = p.mapping("", mapping, required=("object", "workspace", "start", "goal"),
-                    optional=("tolerance", "planner", "execution"))
+    top = p.mapping("", mapping, required=fmt.TASK.required, optional=fmt.TASK.optional)
     surface = p.surface(top["object"])
     # The cheap sections before the obstacles, start and goal (whose checks compile numba kernels).
     planner = p.planner(top.get("planner", {}), surface)
@@ -533,7 +533,7 @@ class _Parser:
         return value
 
     # -- sections ---------------------------------------------------------------------
-    _SHAPES = ("sphere", "ellipsoid", "parametric")
+    _SHAPES = tuple(fmt.OBJECTS)
 
     def surface(self, raw) -> Surface:
         if isinstance(raw, dict) and "shape" in raw and not (isinstance(raw["shape"], str)
@@ -541,22 +541,23 @@ class _Parser:
             # The shape first: the keys of an unknown shape ({shape: cube, size: 0.2}) are not the error.
             raise self.error("object.shape", raw["shape"], "expected sphere, ellipsoid or parametric")
         if isinstance(raw, dict) and raw.get("shape") == "parametric":
-            m = self.mapping("object", raw, required=("shape", "module", "function"), optional=("parameters",))
+            m = self.mapping("object", raw, required=fmt.PARAMETRIC.required, optional=fmt.PARAMETRIC.optional)
             return self.user_surface(m["module"], m["function"], m.get("parameters", {}))
         if isinstance(raw, dict) and raw.get("shape") == "sphere":
-            m = self.mapping("object", raw, required=("shape", "radius"))
+            m = self.mapping("object", raw, required=fmt.SPHERE.required)
             radius = self.num("object.radius", m["radius"], positive=True)
             self.not_tiny("object.radius", radius, [radius])
             with self.under("object"):
                 return Sphere(radius)
         if isinstance(raw, dict) and raw.get("shape") == "ellipsoid":
-            m = self.mapping("object", raw, required=("shape", "semi_axes"))
+            m = self.mapping("object", raw, required=fmt.ELLIPSOID.required)
             with self.under("object"):
                 axes = vector("semi_axes", m["semi_axes"], 3, positive=True)
             self.not_tiny("object.semi_axes", min(axes), list(axes))
             with self.under("object"):
                 return Ellipsoid(axes)
-        m = self.mapping("object", raw, required=("shape",), optional=("radius", "semi_axes"))  # raises
+        m = self.mapping("object", raw, required=("shape",), optional=tuple(  # raises
+            {k for section in fmt.OBJECTS.values() for k in section.optional + section.required}))
         raise self.error("object.shape", m["shape"], "expected sphere, ellipsoid or parametric")
 
     def user_surface(self, module, function, parameters) -> Surface:
@@ -585,25 +586,20 @@ class _Parser:
         return surface
 
     def bounds(self, raw) -> PlaneBounds:
-        m = self.mapping("workspace.bounds", raw, required=("x", "y"))
+        m = self.mapping("workspace.bounds", raw, required=fmt.BOUNDS.required)
         with self.under("workspace.bounds"):
             return PlaneBounds(m["x"], m["y"])
 
-    _OBSTACLES = {
-        "box": (Box, ("center", "size"), ("yaw", "name")),
-        "halfspace": (HalfSpace, ("normal", "offset"), ("name",)),
-        "cylinder": (Cylinder, ("center", "radius", "height"), ("axis", "tilt", "yaw", "name")),
-        "mesh": (Mesh, ("file",), ("position", "yaw", "scale", "name")),
-    }
+    _OBSTACLES = {"box": Box, "halfspace": HalfSpace, "cylinder": Cylinder, "mesh": Mesh}
 
     def obstacle(self, path: str, raw):
         kind = raw.get("type") if isinstance(raw, dict) else None
         if not isinstance(kind, str) or kind not in self._OBSTACLES:
             m = self.mapping(path, raw, required=("type",), optional=tuple(
-                {k for _, req, opt in self._OBSTACLES.values() for k in req + opt}))
+                {k for section in fmt.OBSTACLES.values() for k in section.required + section.optional}))
             raise self.error(f"{path}.type", m["type"], f"expected one of {', '.join(self._OBSTACLES)}")
-        cls, required, optional = self._OBSTACLES[kind]
-        m = self.mapping(path, raw, required=("type",) + required, optional=optional)
+        cls, section = self._OBSTACLES[kind], fmt.OBSTACLES[kind]
+        m = self.mapping(path, raw, required=section.required, optional=section.optional)
         kwargs = {k: v for k, v in m.items() if k != "type"}
         if kind == "mesh" and isinstance(kwargs["file"], str):
             kwargs["file"] = os.path.join(self.base_dir, os.path.expanduser(kwargs["file"]))
@@ -612,12 +608,12 @@ class _Parser:
 
     def state(self, name: str, raw, surface: Surface):
         """(RollingState, (R, contact), the contact's field path)."""
-        chart_keys, pose_keys = ("u", "x", "psi"), ("orientation", "contact")
+        chart_keys, pose_keys = fmt.CHART_STATE.required, fmt.POSE.required
         if isinstance(raw, dict) and any(k in raw for k in chart_keys) and any(k in raw for k in pose_keys):
             raise self.error(name, raw, "mixes a physical pose (orientation, contact) and a chart state "
                                         "(u, x, psi): give one of them")
         if isinstance(raw, dict) and any(k in raw for k in chart_keys):
-            m = self.mapping(name, raw, required=chart_keys)
+            m = self.mapping(name, raw, required=fmt.CHART_STATE.required)
             u = np.array(self.vec(f"{name}.u", m["u"], 2))
             x = np.array(self.vec(f"{name}.x", m["x"], 2))
             psi = self.num(f"{name}.psi", m["psi"])
@@ -627,7 +623,7 @@ class _Parser:
             except InvalidInputError as err:
                 raise self.error(err.field, err.value, f"contact {err.reason}") from None
             return RollingState.of(surface.domain.wrap(u), x, psi), (R, x), f"{name}.x"
-        m = self.mapping(name, raw, required=pose_keys)
+        m = self.mapping(name, raw, required=fmt.POSE.required)
         R = self.orientation(f"{name}.orientation", m["orientation"])
         contact = np.array(self.vec(f"{name}.contact", m["contact"], 2))
         try:
@@ -642,9 +638,9 @@ class _Parser:
         ``{axis: [x, y, z], angle: rad}`` or a turn about the vertical ``{yaw: rad}``."""
         if isinstance(raw, dict):
             if "yaw" in raw:
-                m = self.mapping(field, raw, required=("yaw",))
+                m = self.mapping(field, raw, required=fmt.YAW.required)
                 return Rotation.from_rotvec([0.0, 0.0, self.num(f"{field}.yaw", m["yaw"])]).as_matrix()
-            m = self.mapping(field, raw, required=("axis", "angle"))
+            m = self.mapping(field, raw, required=fmt.AXIS_ANGLE.required)
             axis = np.array(self.vec(f"{field}.axis", m["axis"], 3))
             angle = self.num(f"{field}.angle", m["angle"])
             length = float(np.linalg.norm(axis))
@@ -664,17 +660,16 @@ class _Parser:
             return quaternion_to_matrix(q, field=field)
 
     def tolerance(self, raw) -> Tolerance:
-        m = self.mapping("tolerance", raw, optional=("position", "orientation"))
+        m = self.mapping("tolerance", raw, optional=fmt.TOLERANCE.optional)
         return Tolerance(*(self.num(f"tolerance.{k}", m.get(k, DEFAULT_TOLERANCE), positive=True)
                            for k in ("position", "orientation")))
 
     def execution(self, raw) -> ExecutionLimits:
-        m = self.mapping("execution", raw, required=("max_speed", "max_accel"), optional=LIMIT_FIELDS[2:])
+        m = self.mapping("execution", raw, required=fmt.EXECUTION.required, optional=fmt.EXECUTION.optional)
         return ExecutionLimits(**{k: self.num(f"execution.{k}", v, positive=True) for k, v in m.items()})
 
     def planner(self, raw, surface: Surface) -> PlannerOptions:
-        m = self.mapping("planner", raw, optional=("global", "time", "seed", "local", "max_step", "direct", "route",
-                                                   "optimize"))
+        m = self.mapping("planner", raw, optional=fmt.PLANNER.optional)
         from .planning.planner import available_global_planners, unknown_planner_reason  # compiles nothing
 
         name = m.get("global", DEFAULT_GLOBAL_PLANNER)
@@ -687,8 +682,7 @@ class _Parser:
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:
             raise self.error("planner.seed", seed, "expected a non-negative integer below 2**64 (OMPL's seeds "
                                                    "are 64-bit)")
-        local = self.mapping("planner.local", m.get("local", {}),
-                             optional=("mode", "quanta", "neighbourhood", "loops", "size_loops"))
+        local = self.mapping("planner.local", m.get("local", {}), optional=fmt.LOCAL.optional)
         mode = local.get("mode", MODES[0])
         if mode not in MODES:
             raise self.error("planner.local.mode", mode, f"expected one of {', '.join(MODES)}")
