@@ -16,12 +16,13 @@ import re
 import tempfile
 import time
 import traceback
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import ChartDomainError, InvalidInputError, NumericalFailure
+from ..errors import ChartDomainError, InputWarning, InvalidInputError, NumericalFailure
 from ..kinematics.timing import DEFAULT_EXECUTION_LIMITS
 
 #: A task set: files ``NAME_00.yaml``, ``NAME_01.yaml``, ... are samples of one kind of task.
@@ -216,7 +217,9 @@ def _setup_for(path: str):
     from ..task import load_task
 
     if path not in _SETUPS:
-        task = load_task(path)
+        with warnings.catch_warnings():  # the sweep's process said it when it loaded the tasks first
+            warnings.simplefilter("ignore", InputWarning)
+            task = load_task(path)
         _SETUPS[path] = (task, RollingSetup.from_task(task, log_level="LOG_NONE"), reference_lengths(task))
     return _SETUPS[path]
 

@@ -114,8 +114,9 @@ def time_samples(s, R, pieces, limits: ExecutionLimits) -> np.ndarray:
         section = slice(a, b + 1)
         # Samples nearer than MIN_STEP (round-off where pieces join) are one grid point.
         keep = np.concatenate([[True], np.diff(s[section]) > MIN_STEP])
-        if not keep[-1]:  # the section's end is such a sample: it takes the place of the one before
-            keep[np.flatnonzero(keep)[-1]] = len(np.flatnonzero(keep)) == 1
+        if not keep[-1]:  # the section's end is such a sample: it takes the place of the last one kept
+            last_kept = np.flatnonzero(keep)[-1]
+            keep[last_kept] = last_kept == 0
             keep[-1] = True
         grid = s[section][keep]
         if len(grid) < 2:
