@@ -69,11 +69,13 @@ def _plan(args) -> int:
         raise InvalidInputError("--seed", args.seed, "expected an integer from 0 to 2**64 - 1")
     if args.max_step is not None and not (math.isfinite(args.max_step) and args.max_step > 0):
         raise InvalidInputError("--max-step", args.max_step, "expected a positive length in metres")
-    from .kinematics.timing import LIMIT_FIELDS
+    from .kinematics.timing import LIMIT_FIELDS, ExecutionLimits
     limits_given = {name: getattr(args, name) for name in LIMIT_FIELDS if getattr(args, name) is not None}
     for name, value in limits_given.items():
-        if not (math.isfinite(value) and value > 0):
-            raise InvalidInputError("--" + name.replace("_", "-"), value, "expected a positive finite number")
+        try:
+            ExecutionLimits(**{"max_speed": 1.0, "max_accel": 1.0, name: value})
+        except InvalidInputError as err:
+            raise InvalidInputError("--" + name.replace("_", "-"), value, err.reason) from None
     from .trajectory import TRAJECTORY_SUFFIXES, trajectory_stem, trajectory_suffix
     from .visualize import FIGURE_SUFFIXES
 
@@ -103,6 +105,8 @@ def _plan(args) -> int:
         check_global_planner(args.planner, "--planner")
     ensure_warm(quiet=args.quiet or args.json)
     task = load_task(args.task)
+    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS
+    limits = dataclasses.replace(task.execution or DEFAULT_EXECUTION_LIMITS, **limits_given)
     if args.max_step is not None:  # the samples' spacing: the task's, or at most the format's 1 mm
         task = dataclasses.replace(task, planner=dataclasses.replace(task.planner, max_step=args.max_step))
     time_limit = args.time if args.time is not None else task.planner.time
@@ -117,11 +121,10 @@ def _plan(args) -> int:
     with _PlanProgress(disable=args.quiet or args.json) as progress:
         plan = setup.solve(time=time_limit, seed=seed, progress=progress)
     from .errors import NumericalFailure
-    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS
     try:
-        plan = plan.timed(dataclasses.replace(task.execution or DEFAULT_EXECUTION_LIMITS, **limits_given))
+        plan = plan.timed(limits)
     except NumericalFailure as err:  # the motion is still worth writing, untimed
-        print(f"warning: the samples are not timed: {err}", file=sys.stderr)
+        print(f"ompl-rolling: warning: the samples are not timed: {err}", file=sys.stderr)
     plan.save(args.out)
     if figure is not None:
         from .visualize import save_summary
@@ -207,9 +210,11 @@ def _animate(args) -> int:
     from .visualize import ANIMATION_SUFFIXES, OUTPUT_SUFFIXES, PAGE_SUFFIXES, SCENE_SUFFIXES, render
 
     suffix = args.output.suffix.lower()
-    for field, value in (("--fps", args.fps), ("--frames", args.frames)):
-        if value is not None and not value > 0:
-            raise InvalidInputError(field, value, "expected a positive number")
+    least_frames = 0 if suffix in SCENE_SUFFIXES + PAGE_SUFFIXES else 1  # a scene may have no snapshots
+    if args.fps is not None and not args.fps > 0:
+        raise InvalidInputError("--fps", args.fps, "expected a positive number")
+    if args.frames is not None and not args.frames >= least_frames:
+        raise InvalidInputError("--frames", args.frames, f"expected an integer ≥ {least_frames}")
     if suffix not in OUTPUT_SUFFIXES:
         raise InvalidInputError("--output", str(args.output), "expected " + ", ".join(OUTPUT_SUFFIXES))
     if args.fps is not None and suffix not in ANIMATION_SUFFIXES:
@@ -327,7 +332,8 @@ def build_parser() -> argparse.ArgumentParser:
                                       ("max_angular_accel", "ALPHA", "rad/s²", "angular acceleration of the body")):
         plan.add_argument("--" + name.replace("_", "-"), type=float, metavar=metavar,
                           help=f"largest {what} ({unit}) of the execution the samples are timed for (default: "
-                               f"the task's execution section, else {getattr(DEFAULT_EXECUTION_LIMITS, name):g})")
+                               "the task's execution section, where an angular limit left out is none; without "
+                               f"that section {getattr(DEFAULT_EXECUTION_LIMITS, name):g})")
     plan.add_argument("--seed", type=int, help="random seed (default: the task's)")
     plan.add_argument("--planner", help="OMPL global planner (default: the task's; see `ompl-rolling info`)")
     plan.add_argument("--figure", type=Path, help="summary picture to write, .png/.svg/.pdf (default: TRAJ.summary.png)")

@@ -403,7 +403,8 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
     planner = p.planner(top.get("planner", {}), surface)
     tolerance = p.tolerance(top.get("tolerance", {}))
     execution = p.execution(top["execution"]) if "execution" in top else None
-    workspace = p.mapping("workspace", top["workspace"], required=("bounds",), optional=("obstacles",))
+    workspace = p.mapping("workspace", top["workspace"], required=fmt.WORKSPACE.required,
+                          optional=fmt.WORKSPACE.optional)
     bounds = p.bounds(workspace["bounds"])
     raw_obstacles = workspace.get("obstacles", [])
     if not isinstance(raw_obstacles, list):
@@ -443,11 +444,15 @@ class _UserCodeError(Exception):
 _USER_SURFACES: dict = {}
 
 
-def _user_surface(path: Path, function: str, parameters: dict) -> Surface:
+def _user_surface(path: Path, module_name: str, function: str, parameters: dict) -> Surface:
+    """``function(**parameters)`` of the Python file ``path`` (named ``module_name`` in the
+    task), with its description; the file is read once, and what is hashed is what runs."""
     import importlib.util
+    import sys
 
     source = path.read_bytes()
-    key = (str(path), hashlib.sha256(source).hexdigest(), function, repr(sorted(parameters.items())))
+    digest = hashlib.sha256(source).hexdigest()
+    key = (str(path), module_name, digest, function, repr(sorted(parameters.items())))
     if key in _USER_SURFACES:
         return _USER_SURFACES[key]
 
@@ -455,12 +460,18 @@ def _user_surface(path: Path, function: str, parameters: dict) -> Surface:
         text = " ".join(str(exc).split())
         return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
-    spec = importlib.util.spec_from_file_location(f"ompl_rolling_user_{key[1][:16]}", path)
-    module = importlib.util.module_from_spec(spec)
-    try:
-        spec.loader.exec_module(module)
-    except Exception as exc:  # noqa: BLE001 - the user's code: any failure is a bad task
-        raise _UserCodeError("object.module", f"importing it raised {why(exc)}") from None
+    # A name of its own per file and content, in sys.modules while it runs and after (dataclasses,
+    # pickling and typing look the module up there).
+    name = "ompl_rolling_user_" + hashlib.sha256(f"{path}\0{digest}".encode()).hexdigest()[:16]
+    module = sys.modules.get(name)
+    if module is None:
+        module = importlib.util.module_from_spec(importlib.util.spec_from_file_location(name, path))
+        sys.modules[name] = module
+        try:
+            exec(compile(source, str(path), "exec"), module.__dict__)
+        except Exception as exc:  # noqa: BLE001 - the user's code: any failure is a bad task
+            del sys.modules[name]
+            raise _UserCodeError("object.module", f"importing it raised {why(exc)}") from None
     make = getattr(module, function, None)
     if not callable(make):
         raise _UserCodeError("object.function", f"{path.name} has no function of that name")
@@ -473,6 +484,8 @@ def _user_surface(path: Path, function: str, parameters: dict) -> Surface:
     if not isinstance(surface, Surface):
         raise _UserCodeError("object.function", f"expected it to return a Surface (a ParametricSurface, Sphere or "
                                                 f"Ellipsoid), not {type(surface).__name__}")
+    surface.description = {"shape": "parametric", "module": module_name, "function": function,
+                           "parameters": parameters, "sha256": digest}
     _USER_SURFACES[key] = surface
     return surface
 
@@ -556,8 +569,8 @@ class _Parser:
             self.not_tiny("object.semi_axes", min(axes), list(axes))
             with self.under("object"):
                 return Ellipsoid(axes)
-        m = self.mapping("object", raw, required=("shape",), optional=tuple(  # raises
-            {k for section in fmt.OBJECTS.values() for k in section.optional + section.required}))
+        m = self.mapping("object", raw, required=("shape",), optional=tuple(dict.fromkeys(  # raises
+            k for section in fmt.OBJECTS.values() for k in section.required + section.optional)))
         raise self.error("object.shape", m["shape"], "expected sphere, ellipsoid or parametric")
 
     def user_surface(self, module, function, parameters) -> Surface:
@@ -576,14 +589,11 @@ class _Parser:
             raise self.error("object.function", function, "expected the name of a function of the module")
         if not isinstance(parameters, dict) or not all(isinstance(k, str) and k.isidentifier() for k in parameters):
             raise self.error("object.parameters", parameters, "expected a mapping of keyword arguments")
-        try:
-            surface = _user_surface(path, function, parameters)
+        try:  # recorded as a path relative to the task's folder, written plainly (./egg.py: egg.py)
+            return _user_surface(path, path.relative_to(folder).as_posix(), function, parameters)
         except _UserCodeError as err:
             raise self.error(err.field, {"module": module, "function": function,
                                          "parameters": parameters}[err.field.split(".")[1]], err.reason) from None
-        surface.description = {"shape": "parametric", "module": module, "function": function,
-                               "parameters": parameters, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
-        return surface
 
     def bounds(self, raw) -> PlaneBounds:
         m = self.mapping("workspace.bounds", raw, required=fmt.BOUNDS.required)
@@ -595,8 +605,8 @@ class _Parser:
     def obstacle(self, path: str, raw):
         kind = raw.get("type") if isinstance(raw, dict) else None
         if not isinstance(kind, str) or kind not in self._OBSTACLES:
-            m = self.mapping(path, raw, required=("type",), optional=tuple(
-                {k for section in fmt.OBSTACLES.values() for k in section.required + section.optional}))
+            m = self.mapping(path, raw, required=("type",), optional=tuple(dict.fromkeys(
+                k for section in fmt.OBSTACLES.values() for k in section.required + section.optional)))
             raise self.error(f"{path}.type", m["type"], f"expected one of {', '.join(self._OBSTACLES)}")
         cls, section = self._OBSTACLES[kind], fmt.OBSTACLES[kind]
         m = self.mapping(path, raw, required=section.required, optional=section.optional)
@@ -647,7 +657,7 @@ class _Parser:
             if not length > 0:
                 raise self.error(f"{field}.axis", m["axis"], "expected a non-zero axis")
             return Rotation.from_rotvec(axis / length * angle).as_matrix()
-        if not isinstance(raw, list):
+        if not isinstance(raw, (list, tuple, np.ndarray)):
             raise self.error(field, raw, "expected a quaternion [x, y, z, w], {axis: [x, y, z], angle: a} or {yaw: a}")
         q = np.array(self.vec(field, raw, 4))
         norm = float(np.linalg.norm(q))

@@ -122,13 +122,17 @@ CYLINDER = Section((Key("type", const("cylinder"), True), Key("center", vector(3
                     Key("axis", vector(3), False, "default vertical"),
                     Key("tilt", number(), False, "rad from the vertical (with yaw: its azimuth)"),
                     Key("yaw", number(), False, "rad"), _NAME))
+# An axis, or a tilt and yaw: not both (the parser lets zero tilt and yaw pass with an axis).
+CYLINDER_SCHEMA = {**CYLINDER.schema(), "not": {"anyOf": [{"required": ["axis", "tilt"]}, {"required": ["axis", "yaw"]}]}}
 MESH = Section((Key("type", const("mesh"), True),
                 Key("file", string(), True, "a mesh file (STL, OBJ, ...), relative to the task's folder"),
                 Key("position", vector(3), False, "m"), Key("yaw", number(default=0.0), False, "rad"),
                 Key("scale", number(positive=True, default=1.0), False), _NAME))
 OBSTACLES = {"box": BOX, "halfspace": HALFSPACE, "cylinder": CYLINDER, "mesh": MESH}
 WORKSPACE = Section((Key("bounds", BOUNDS.schema(), True),
-                     Key("obstacles", {"type": "array", "items": any_of(*OBSTACLES.values()), "default": []}, False,
+                     Key("obstacles", {"type": "array", "items": {"oneOf": [
+                         CYLINDER_SCHEMA if section is CYLINDER else section.schema() for section in OBSTACLES.values()]},
+                         "default": []}, False,
                          "the floor z = 0 is not one")))
 
 AXIS_ANGLE = Section((Key("axis", vector(3), True), Key("angle", number(), True, "rad")), "A rotation about an axis")

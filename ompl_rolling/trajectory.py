@@ -396,7 +396,7 @@ def read_trajectory(path) -> TrajectoryData:
         raise bad("'status' must be a string")
     return TrajectoryData(s=s, R=R, t=t, contact=contact, u=u, psi=psi, segments=segments, status=status,
                           final_error=dict(final_error), stats=dict(stats), object=dict(obj), source=source,
-                          time=time)
+                          time=_times(time, bad))
 
 
 def _npz_document(source: str, bad) -> dict:
@@ -415,6 +415,14 @@ def _npz_document(source: str, bad) -> dict:
     n = lengths.pop() if lengths else 0
     document["samples"] = [{key: (values[i].tolist()) for key, values in columns.items()} for i in range(n)]
     return document
+
+
+def _times(time: np.ndarray | None, bad) -> np.ndarray | None:
+    """The samples' times, which may stay but never go back."""
+    if time is not None and np.any(np.diff(time) < 0):
+        k = int(np.flatnonzero(np.diff(time) < 0)[0]) + 1
+        raise bad(f"samples' 't' must not decrease: sample {k} is at {time[k]:.9g} s, after {time[k - 1]:.9g} s")
+    return time
 
 
 def _rotations(q: np.ndarray, bad) -> np.ndarray:
@@ -460,4 +468,4 @@ def _read_csv(source: str, bad) -> TrajectoryData:
     t = np.column_stack([col["x"], col["y"], col["z"]])
     q = np.column_stack([col["qx"], col["qy"], col["qz"], col["qw"]])
     return TrajectoryData(s=None, R=_rotations(q, bad), t=t, contact=None, u=None, psi=None,
-                          segments=np.zeros((0, 2)), status=None, source=source, time=col.get("t"))
+                          segments=np.zeros((0, 2)), status=None, source=source, time=_times(col.get("t"), bad))

@@ -115,6 +115,9 @@ def test_what_cannot_be_checked_exits_2_with_one_line(rolled, tmp_path, capsys):
     bad_csv.write_text("t,x,y,z,qx,qy,qw\n0,0,0,0.06,0,0,1\n")
     code, err = verify(tmp_path, bad_csv, task, capsys)
     assert code == 2 and "lacks the column(s) qz" in err
+    bad_csv.write_text("t,x,y,z,qx,qy,qz,qw\n0,0,0,0.06,0,0,0,1\n2,0,0,0.06,0,0,0,1\n1,0,0,0.06,0,0,0,1\n")
+    code, err = verify(tmp_path, bad_csv, task, capsys)
+    assert code == 2 and "'t' must not decrease: sample 2 is at 1 s, after 2 s" in err
     del document["samples"][5]["position"]
     ball.write_text(json.dumps(document))
     code, err = verify(tmp_path, ball, task, capsys)

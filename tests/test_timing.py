@@ -62,25 +62,50 @@ def test_samples_repeated_by_round_off_share_a_time():
     assert t[501] - t[500] < 1e-9 and t[-1] == pytest.approx(time_samples(s, R, [[0.0, 1.0, 0.0]], limits)[-1], rel=1e-9)
 
 
-def test_an_arc_is_rolled_no_faster_than_its_centripetal_limit():
-    """On a circle of radius ρ the contact's acceleration v²/ρ ≤ A caps the speed at √(Aρ)."""
-    rho, angle, accel = 0.5, 2.0, 0.5
-    length = rho * angle
-    s = np.linspace(0.0, length, 4001)
-    heading = s / rho
-    # The ball's rotation axis is horizontal, across the heading; rotations about changing axes:
-    # integrate R' = [ω]ₓ R with ω = (−sin h, cos h, 0)/r per metre, in small exact steps.
-    R = np.empty((len(s), 3, 3))
+def rolled_on_a_circle(rho: float, angle: float, n: int):
+    """A ball of radius 5 cm rolled on a circle of radius ``rho`` (turning left): samples s and
+    orientations, integrating R' = [ω]ₓ R with ω = (−sin h, cos h, 0) / r per metre exactly
+    on each step (the rotation axis is horizontal, across the heading h)."""
+    s = np.linspace(0.0, rho * angle, n)
+    R = np.empty((n, 3, 3))
     R[0] = np.eye(3)
-    for k in range(1, len(s)):
-        h = 0.5 * (heading[k - 1] + heading[k])
+    for k in range(1, n):
+        h = 0.5 * (s[k - 1] + s[k]) / rho
         axis = np.array([-math.sin(h), math.cos(h), 0.0])
         R[k] = Rotation.from_rotvec(axis * (s[k] - s[k - 1]) / R_BALL).as_matrix() @ R[k - 1]
-    t = time_samples(s, R, [[0.0, length, 1.0 / rho]], ExecutionLimits(1.0, accel))
-    cruise = math.sqrt(accel * rho)  # the speed limit of 1 m/s is never reached
-    # Up to speed and down again within the acceleration circle, cruising in between: at
-    # least the cruise time, and not much more (speeding up costs at most a few cruise seconds).
-    assert length / cruise < t[-1] < length / cruise + 3 * cruise / accel
+    return s, R
+
+
+def test_an_arc_is_rolled_no_faster_than_its_centripetal_limit():
+    """On a circle of radius ρ the contact's acceleration v²/ρ ≤ A caps the speed at √(Aρ),
+    below the speed limit here: the time is the cruise time and a little to speed up and
+    slow down (ignoring the curvature would give L/V + V/A, less than the cruise time)."""
+    rho, angle, accel, speed = 0.5, 6.0, 0.5, 1.0
+    s, R = rolled_on_a_circle(rho, angle, 6001)
+    length = rho * angle
+    t = time_samples(s, R, [[0.0, length, 1.0 / rho]], ExecutionLimits(speed, accel))
+    cruise = math.sqrt(accel * rho)
+    assert length / speed + speed / accel < length / cruise < t[-1] < length / cruise + 2 * cruise / accel
+    mean_speed = np.diff(s) / np.diff(t)
+    assert np.max(mean_speed) <= cruise * (1 + 1e-9)
+
+
+def test_the_limits_hold_between_samples_too():
+    """Few samples on an arc: each interval's constant acceleration is checked at both of its
+    ends, so the centripetal acceleration at the speed an interval reaches stays within the
+    limit. Speeds at the samples are recovered from the times alone (constant acceleration on
+    each interval: Δs = (v_k + v_{k+1}) Δt / 2, from rest)."""
+    rho, accel = 0.5, 0.5
+    for n in (21, 101):
+        s, R = rolled_on_a_circle(rho, 2.0, n)
+        t = time_samples(s, R, [[0.0, 2.0 * rho, 1.0 / rho]], ExecutionLimits(1.0, accel))
+        v = np.zeros(n)
+        for k in range(n - 1):
+            v[k + 1] = 2 * (s[k + 1] - s[k]) / (t[k + 1] - t[k]) - v[k]
+        tangential = np.diff(v) / np.diff(t)
+        # At both ends of every interval: |(tangential, v²/ρ)| ≤ A (1e-6: toppra's tolerances).
+        for end in (v[:-1], v[1:]):
+            assert np.max(np.hypot(tangential, end ** 2 / rho)) <= accel * (1 + 1e-6), n
 
 
 def test_the_motion_stops_at_every_corner_and_nowhere_else():
@@ -144,8 +169,8 @@ def test_a_planned_spheroid_motion_keeps_every_limit(tmp_path):
     # Some limit is met somewhere (the profile is not needlessly slow).
     assert max(speed / limits["max_speed"], angular_speed / limits["max_angular_speed"]) > 0.99
     # At a corner the speed is that of one sample spacing's braking: v ≤ √(2 A Δs).
-    corners = np.searchsorted(data.s, corner_lengths(data.segments))
-    assert corners.size > 0
+    corners = [int(np.argmin(np.abs(data.s - c))) for c in corner_lengths(data.segments)]
+    assert len(corners) > 0
     dt = np.diff(data.time)
     spacing = np.diff(data.s)
     for k in corners:
@@ -183,10 +208,14 @@ def test_a_bad_execution_section_names_its_field(tmp_path, section, message):
         load_task(task)
 
 
-@pytest.mark.parametrize("flag,value", [("--max-speed", "0"), ("--max-accel", "-2"), ("--max-angular-speed", "nan"),
-                                        ("--max-angular-accel", "inf")])
-def test_a_bad_limit_flag_exits_2_naming_it(tmp_path, capsys, flag, value):
+@pytest.mark.parametrize("flag,value,reason", [
+    ("--max-speed", "0", "expected a positive number"), ("--max-accel", "-2", "expected a positive number"),
+    ("--max-angular-speed", "nan", "expected a finite number"), ("--max-angular-accel", "inf", "expected a finite number"),
+    ("--max-speed", "2e6", "expected a magnitude of at most 1e+06")])
+def test_a_bad_limit_flag_exits_2_naming_it_before_planning(tmp_path, capsys, flag, value, reason):
     task = ROOT / "configs/bench/free_space/free_sphere_00.yaml"
-    assert cli_main(["plan", str(task), "--out", str(tmp_path / "x.json"), flag, value]) == 2
+    out = tmp_path / "x.json"
+    assert cli_main(["plan", str(task), "--out", str(out), flag, value]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"ompl-rolling: error: {flag}: expected a positive finite number") and "\n" not in err
+    assert err.startswith(f"ompl-rolling: error: {flag}: {reason}") and "\n" not in err
+    assert not out.exists() and "planning" not in err

@@ -142,3 +142,45 @@ def test_a_quaternion_slightly_off_unit_length_is_normalised_with_a_warning(tmp_
     err = capsys.readouterr().err
     assert f"ompl-rolling: warning: {task}: start.orientation: a quaternion of length 0.99999041" in err
     assert len([line for line in err.splitlines() if "warning" in line]) == 1
+
+
+def test_a_module_is_run_as_a_module_and_recorded_by_its_plain_path(tmp_path):
+    """A dataclass with postponed annotations needs its module in sys.modules while it runs;
+    ``./egg.py`` and ``egg.py`` are one file, recorded alike."""
+    (tmp_path / "shapes").mkdir()
+    (tmp_path / "shapes/ball.py").write_text(
+        "from __future__ import annotations\nfrom dataclasses import dataclass\n"
+        "from ompl_rolling.geometry.surface import Sphere\n\n"
+        "@dataclass\nclass Size:\n    radius: float\n\n"
+        "def ball(radius: float = 0.1) -> Sphere:\n    return Sphere(Size(radius).radius)\n")
+    descriptions = []
+    for spelling in ("./shapes/ball.py", "shapes/ball.py", "shapes/../shapes/ball.py"):
+        task = parse_task({**BALL, "object": {"shape": "parametric", "module": spelling, "function": "ball"},
+                           "start": {"orientation": (0, 0, 0, 1), "contact": [0.0, 0.0]}}, base_dir=tmp_path)
+        descriptions.append(task.surface.description)
+    assert descriptions[0]["module"] == "shapes/ball.py" and descriptions[0] == descriptions[1] == descriptions[2]
+
+
+def test_a_module_reached_through_a_link_out_of_the_folder_is_refused(tmp_path):
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    shutil.copy(ROOT / "configs/egg.py", outside / "egg.py")
+    folder = tmp_path / "task"
+    folder.mkdir()
+    (folder / "egg.py").symlink_to(outside / "egg.py")
+    (folder / "lib").symlink_to(outside, target_is_directory=True)
+    for module in ("egg.py", "lib/egg.py"):
+        with pytest.raises(TaskError, match="expected a file in the task's folder"):
+            parse_task({**BALL, "object": {"shape": "parametric", "module": module, "function": "egg"},
+                        "start": {"orientation": [0, 0, 0, 1], "contact": [0.0, 0.0]}}, base_dir=folder)
+
+
+def test_a_sweep_knows_its_tasks_by_the_files_they_name_too(egg_task):
+    """bench --resume refuses a sweep whose task changed: editing the user's module changes it."""
+    from ompl_rolling.benchmark.journal import _digest
+
+    before = _digest(str(egg_task))
+    assert _digest(str(egg_task)) == before
+    module = egg_task.parent / "egg.py"
+    module.write_text(module.read_text() + "\n# edited\n")
+    assert _digest(str(egg_task)) != before

@@ -471,6 +471,7 @@ def test_glb_animation_moves_the_body_through_the_timed_poses(ball_scene):
     times, translations, quaternions = animation_keyframes(data)
     assert 10 < len(times) <= 50 and times[0] == 0.0 and np.all(np.diff(times) > 0)
     assert times[-1] == pytest.approx(10.0) and info["duration"] == pytest.approx(10.0) and info["timed"]
+    assert np.all(np.einsum("ij,ij->i", quaternions[1:], quaternions[:-1]) > 0)  # the short way, every viewer
     R, t = path.poses()
     for time, translation, q in zip(times, translations, quaternions):
         k = int(np.argmin(np.abs(timed.t - time)))
@@ -531,3 +532,26 @@ def test_the_page_plays_in_a_headless_browser(tmp_path, ball_scene):
     duration = float(re.search(r'data-duration="([^"]+)"', body).group(1))
     assert duration == pytest.approx(read_trajectory(traj_file).s[-1] / orl.DEFAULT_EXECUTION_LIMITS.max_speed,
                                      rel=1e-5)
+
+
+def test_an_obstacle_named_like_a_node_of_the_scene_keeps_its_own(tmp_path):
+    import trimesh
+
+    task = parse_task({"object": {"shape": "sphere", "radius": 0.05},
+                       "workspace": {"bounds": {"x": [-0.3, 0.3], "y": [-0.3, 0.3]}, "obstacles": [
+                           {"type": "box", "center": [0.2, 0.2, 0.05], "size": [0.05, 0.05, 0.1], "name": "body"}]},
+                       "start": {"orientation": [0, 0, 0, 1], "contact": [0.0, 0.0]},
+                       "goal": {"orientation": [0, 0, 0, 1], "contact": [0.0, 0.0]}})
+    path = _roll(task.surface, task.start)
+    scene = trimesh.load(visualize.export_glb(task, path, tmp_path / "s.glb", frames=0))
+    assert "body (obstacles[0])" in scene.geometry and len(scene.geometry["body"].vertices) > 100
+    animation_keyframes((tmp_path / "s.glb").read_bytes())  # the body node is still the animated one
+
+
+def test_no_text_of_the_trajectory_can_break_the_page(tmp_path, ellipsoid_file):
+    document = json.loads(ellipsoid_file.read_text())
+    document["status"] = "exact<!--<script></script>"
+    bad = write_json_atomic(document, tmp_path / "odd.json")
+    page = visualize.export_page(None, bad, tmp_path / "odd.html").read_text()
+    plan_text = re.search(r'<script id="plan" type="application/json">(.*?)</script>', page, re.S).group(1)
+    assert "<" not in plan_text and "exact<!--<script>" in json.loads(plan_text)["title"]

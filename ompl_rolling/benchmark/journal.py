@@ -1,7 +1,7 @@
 """The journal of a benchmark sweep, so that an interrupted or crashed sweep loses nothing.
 
 ``OUT/sweep.json`` holds what the sweep was asked to do (the runs, the command, a digest of
-every task file); ``OUT/journal/NNNNN.json`` one finished run each (its record and its OMPL
+every task file with the files it names); ``OUT/journal/NNNNN.json`` one finished run each (its record and its OMPL
 log), written atomically as the run arrives. ``bench --resume OUT`` reads both and does only
 the runs that have no entry: none is redone, none counted twice, and the database and report
 are rebuilt from all of them.
@@ -29,7 +29,34 @@ def run_key(run) -> tuple:
 
 
 def _digest(path: str) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """SHA-256 of a task file and of the files it names (a user's surface module, meshes):
+    an edit to any of them makes another task."""
+    task = Path(path)
+    h = hashlib.sha256(task.read_bytes())
+    for name in _files_named(task):
+        named = task.parent / name
+        h.update(b"\0" + name.encode() + b"\0" + (named.read_bytes() if named.is_file() else b"missing"))
+    return h.hexdigest()
+
+
+def _files_named(task: Path) -> list[str]:
+    import yaml
+    try:
+        document = yaml.safe_load(task.read_text())
+    except (OSError, ValueError, yaml.YAMLError):
+        return []  # a task that cannot be read is refused when it is loaded
+    if not isinstance(document, dict):
+        return []
+    names = []
+    obj = document.get("object")
+    if isinstance(obj, dict) and isinstance(obj.get("module"), str):
+        names.append(obj["module"])
+    workspace = document.get("workspace")
+    obstacles = workspace.get("obstacles") if isinstance(workspace, dict) else None
+    for obstacle in obstacles if isinstance(obstacles, list) else []:
+        if isinstance(obstacle, dict) and isinstance(obstacle.get("file"), str):
+            names.append(obstacle["file"])
+    return names
 
 
 def start(out: Path, specs: list[RunSpec], command: str) -> None:
@@ -63,8 +90,8 @@ def read_sweep(out: Path) -> tuple[list[RunSpec], str]:
         raise InvalidInputError("--resume", str(path), f"not a sweep file of this version ({exc})") from None
     for task, digest in document["task_digests"].items():
         if not Path(task).is_file() or _digest(task) != digest:
-            raise InvalidInputError("--resume", str(out), f"the task file {task} changed or is gone since the "
-                                                          "sweep started: start a new sweep")
+            raise InvalidInputError("--resume", str(out), f"the task file {task} (or a file it names) changed or is "
+                                                          "gone since the sweep started: start a new sweep")
     return specs, document["command"]
 
 

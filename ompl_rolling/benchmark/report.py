@@ -17,6 +17,10 @@ def _median(values) -> float:
     return float(np.median(values)) if values else math.nan
 
 
+def _finite(x) -> bool:
+    return x is not None and math.isfinite(x)
+
+
 def _positive(x) -> bool:
     return x is not None and math.isfinite(x) and x > 0
 
@@ -49,7 +53,9 @@ def summarize(records: list[dict]) -> list[dict]:
             "approx_position_error": _median([r["position_error"] for r in approximate]),
             "approx_orientation_error": _median([r["orientation_error"] for r in approximate]),
             "rolled_length": _median([r["rolled_length"] for r in exact]),
-            "execution_time": _median([r.get("execution_time") for r in exact]),
+            # Of every exact run, or none (a sweep resumed from runs journaled before timing).
+            "execution_time": _median([r.get("execution_time") for r in exact])
+            if all(_finite(r.get("execution_time")) for r in exact) else math.nan,
             "efficiency": _median([r["rolled_length"] / r["reference_length"] for r in exact
                                    if _positive(r.get("reference_length"))]),
             "lower_bound": _median([r.get("lower_bound") for r in runs]),

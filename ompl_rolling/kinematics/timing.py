@@ -14,11 +14,14 @@ the body does not spin), its angular acceleration ``w s̈ + w' ṡ²``. With ``x
   part of ``w'`` across it: the vector lies in that plane, so the 3-D norm is this 2-D one).
 
 Each norm is replaced by the regular polygon inscribed in its circle with a vertex on the
-``u`` axis (:data:`POLYGON_SIDES` sides): the limits then hold at every sample, exactly
-when the path is straight and at most ``1 − cos(π/n)`` (0.5 %) conservative elsewhere.
-The fastest profile under linear constraints in ``(u, x)`` is what TOPP-RA (toppra)
-computes: the controllable sets backwards, then the greedy forward pass, one 2-variable LP
-per sample. Between samples the acceleration ``u`` is constant.
+``u`` axis (:data:`POLYGON_SIDES` sides): exact when the path is straight and at most
+``1 − cos(π/n)`` (0.5 %) conservative elsewhere. The fastest profile under linear
+constraints in ``(u, x)`` is what TOPP-RA (toppra) computes: the controllable sets
+backwards, then the greedy forward pass, one 2-variable LP per sample. Between samples the
+acceleration ``u`` is constant; it is checked at both ends of its interval (toppra's
+*interpolation* discretization), and as the constraints are linear in ``x``, which is
+linear in ``s`` there, the limits hold all along it, at the values (``κ``, ``w``, ``w'``) of
+the samples.
 
 A *corner* (the heading jumps) is a stop: the path is cut there into sections, each
 timed from rest to rest.
@@ -91,6 +94,16 @@ def corner_lengths(pieces, angle: float = CORNER_ANGLE) -> np.ndarray:
     return ends[:-1][corner]
 
 
+def nearest_samples(s, lengths) -> np.ndarray:
+    """Index of the sample nearest to each arc length (where a piece ends, say: robust to the
+    round-off of long sums, which may leave that sample a little before or after it)."""
+    s = np.asarray(s, dtype=float)
+    if len(s) < 2:
+        return np.zeros(len(lengths), dtype=int)
+    i = np.clip(np.searchsorted(s, lengths), 1, len(s) - 1)
+    return np.where(np.abs(s[i - 1] - lengths) <= np.abs(s[i] - lengths), i - 1, i)
+
+
 def time_samples(s, R, pieces, limits: ExecutionLimits) -> np.ndarray:
     """The time (s) of every sample of a rolled path on its fastest profile within
     ``limits``, from rest at the first sample to rest at the last, stopping at corners.
@@ -108,8 +121,7 @@ def time_samples(s, R, pieces, limits: ExecutionLimits) -> np.ndarray:
     p = plane_pieces(pieces)
     t = np.zeros(len(s))
     # Sections from rest to rest, between corners.
-    stops = np.clip(np.searchsorted(s, corner_lengths(p)), 0, max(len(s) - 1, 0))
-    stops = np.unique(np.concatenate([[0], stops, [len(s) - 1]]))
+    stops = np.unique(np.concatenate([[0], nearest_samples(s, corner_lengths(p)), [len(s) - 1]]))
     for a, b in zip(stops[:-1], stops[1:]):
         section = slice(a, b + 1)
         # Samples nearer than MIN_STEP (round-off where pieces join) are one grid point.
@@ -170,6 +182,7 @@ def _time_section(grid, R, p, limits: ExecutionLimits) -> np.ndarray:
 def _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits: ExecutionLimits) -> np.ndarray:
     import toppra
     from toppra.constraint import ConstraintType, DiscretizationType, LinearConstraint
+    from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
     n = len(grid)
     # v = a u + b x, four components: the contact's acceleration (tangential, normal) and the
@@ -200,11 +213,16 @@ def _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits: ExecutionLimit
         def __init__(self):
             super().__init__()
             self.identical = True
-            self.discretization_type = DiscretizationType.Collocation
+            # Each interval's constant acceleration is checked at both of its ends (x_k and
+            # x_{k+1} = x_k + 2 Δs u_k): the constraints are linear in x, so then everywhere on it.
+            self.discretization_type = DiscretizationType.Interpolation
             self.constraint_type = ConstraintType.CanonicalLinear
 
         def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-            return a, b, np.zeros((n, 4)), F, g, None, np.column_stack([np.zeros(n), x_max])
+            *ab_c_f_g, xbound, ubound = canlinear_colloc_to_interpolate(
+                a, b, np.zeros((n, 4)), F, g, np.column_stack([np.zeros(n), x_max]), None, gridpoints,
+                identical=True)
+            return (*ab_c_f_g, ubound, xbound)
 
     # toppra's tolerances are absolute (1e-8 on x): in a length unit of max_speed × 1 s the top
     # speed is 1 and a sample's x near rest ~0.1, not ~1e-4.

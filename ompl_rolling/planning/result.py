@@ -111,9 +111,8 @@ class RollingPlan:
     def segment_ends(self) -> np.ndarray:
         """Sample index of every segment end (every one is a sample): the nearest sample to
         each cumulative length, robust to the round-off of long sums."""
-        ends = np.cumsum(self.segments[:, 1])
-        i = np.clip(np.searchsorted(self.s, ends), 1, len(self.s) - 1)
-        return np.where(np.abs(self.s[i - 1] - ends) <= np.abs(self.s[i] - ends), i - 1, i)
+        from ..kinematics.timing import nearest_samples
+        return nearest_samples(self.s, np.cumsum(self.segments[:, 1]))
 
 
 def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str, planning_time: float) -> RollingPlan:

@@ -56,8 +56,9 @@ def export_page(task, trajectory, path, *, frames: int = 0, **scene_options) -> 
     plan = {"glb": base64.b64encode(glb).decode(), **info}
     page = (_PAGE.replace("__TITLE__", html.escape(info["title"]))
             .replace("__IMPORTS__", json.dumps({"imports": _module_urls()}))
-            # JSON inside <script>: only "</" could end it early.
-            .replace("__PLAN__", json.dumps(plan).replace("</", "<\\/")))
+            # JSON inside <script>: no "<" at all, so that no text of the trajectory (its status,
+            # its title) can end the script or open a comment there.
+            .replace("__PLAN__", json.dumps(plan).replace("<", "\\u003c")))
     return write_text_atomic(page, path)
 
 

@@ -114,6 +114,8 @@ def _add_animation(glb: bytes, node_name: str, times, translations, quaternions)
         document["accessors"].append(accessor)
         binary += array.tobytes()
     binary += b"\0" * (-len(binary) % 4)
+    if len(document.get("buffers", [])) > 1:  # pragma: no cover - trimesh writes one
+        raise ValueError("a GLB with more than one buffer")
     document["buffers"] = [{"byteLength": len(binary)}]
     node = next(i for i, n in enumerate(document["nodes"]) if n.get("name") == node_name)
     document["nodes"][node].pop("matrix", None)
@@ -130,6 +132,9 @@ def _add_animation(glb: bytes, node_name: str, times, translations, quaternions)
     return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<I4s", len(text), b"JSON") + text
             + struct.pack("<I4s", len(binary), b"BIN\0") + binary)
 
+
+#: The nodes and geometries of the scene other than the obstacles (and the snapshots body_NN).
+_SCENE_NODES = {"world", "z_up", "floor", "body", "body_snapshot", "goal", "trace_plane", "trace_object"}
 
 #: glTF is y-up: the root node turns the package's z-up world into it.
 _Z_UP_TO_Y_UP = np.array([[1.0, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]])
@@ -205,6 +210,8 @@ def scene_glb(task, trajectory, *, frames: int = 12, trace_points: int = 6000,
     world = task.world if task is not None else None
     for i, spec in enumerate(scene.obstacles):
         name = world.names[i] if world is not None else f"obstacles[{i}] ({spec.kind})"
+        if name in _SCENE_NODES or name.startswith("body_"):  # the scene's own names stay its own
+            name = f"{name} (obstacles[{i}])"
         if isinstance(spec, HalfSpace):
             n, d = spec.unit_normal, spec.unit_offset
             mesh = _polytope(view_box + [(-n, -d), (n, d + thick)])
@@ -261,11 +268,16 @@ def scene_glb(task, trajectory, *, frames: int = 12, trace_points: int = 6000,
         tube.visual.vertex_colors = np.repeat(np.round(255 * colours).astype(np.uint8), 6, axis=0)
         out.add_geometry(tube, geom_name="trace_object", node_name="trace_object", parent_node_name="body")
 
-    keys = _decimate(traj.s, max(float(traj.s[-1] - traj.s[0]) / max(keyframes - 1, 1), 1e-12))
-    keys = keys[np.concatenate([[True], np.diff(traj.motion_times()[keys].astype(np.float32)) > 0])]  # glTF: rising
     times = traj.motion_times()
-    data = _add_animation(out.export(file_type="glb"), "body", times[keys], traj.t[keys],
-                          matrix_to_quaternion(traj.R[keys]))
+    keys = _decimate(traj.s, max(float(traj.s[-1] - traj.s[0]) / max(keyframes - 1, 1), 1e-12))
+    key_times = times[keys].astype(np.float32)
+    keys = keys[key_times > np.maximum.accumulate(np.concatenate([[-np.inf], key_times[:-1]]))]  # glTF: rising
+    quaternions = matrix_to_quaternion(traj.R[keys])
+    # q and −q are one rotation: each keyframe takes the sign nearer the one before, so that
+    # every viewer interpolates the short way.
+    turned = np.einsum("ij,ij->i", quaternions[1:], quaternions[:-1]) < 0
+    quaternions[1:] *= np.cumprod(np.where(turned, -1.0, 1.0))[:, None]
+    data = _add_animation(out.export(file_type="glb"), "body", times[keys], traj.t[keys], quaternions)
     return data, {"trace_s": traj.s[keep].tolist() if len(keep) >= 2 else [], "key_s": traj.s[keys].tolist(),
                   "key_t": times[keys].tolist(), "rolled_length": float(traj.s[-1] - traj.s[0]),
                   "duration": float(times[-1]), "timed": traj.time is not None, "title": _title(scene)}
