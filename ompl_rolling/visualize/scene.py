@@ -252,7 +252,7 @@ def scene_glb(task, trajectory, *, frames: int = 12, trace_points: int = 6000,
         ghost.visual = _material(_GOAL, alpha=0.3)
         add(ghost, "goal", transform=_pose_matrix(*scene.goal_pose))
 
-    # Traces: tubes. On the plane, just above the floor; on the object, on the last pose.
+    # Traces: tubes. On the plane, just above the floor; on the object, a child of the moving body.
     step = max(float(traj.s[-1] - traj.s[0]) / max(trace_points - 1, 1), (x1 - x0) / 20000, 1e-9)
     keep = _decimate(traj.s, step)
     radius = max(size / 120, 1e-5)
