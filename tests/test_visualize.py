@@ -471,6 +471,7 @@ def test_glb_animation_moves_the_body_through_the_timed_poses(ball_scene):
     times, translations, quaternions = animation_keyframes(data)
     assert 10 < len(times) <= 50 and times[0] == 0.0 and np.all(np.diff(times) > 0)
     assert times[-1] == pytest.approx(10.0) and info["duration"] == pytest.approx(10.0) and info["timed"]
+    assert "executes in 10 s" in info["title"]
     assert np.all(np.einsum("ij,ij->i", quaternions[1:], quaternions[:-1]) > 0)  # the short way, every viewer
     R, t = path.poses()
     for time, translation, q in zip(times, translations, quaternions):

@@ -517,6 +517,8 @@ def _title(scene: _Scene, max_chars: int = 10**6) -> str:
         parts.append(f"{traj.stats['maneuvers']} maneuvers")
     if isinstance(traj.stats.get("planning_time"), (int, float)):
         parts.append(f"planned in {traj.stats['planning_time']:.3g} s")
+    if traj.time is not None and len(traj.time):
+        parts.append(f"executes in {float(traj.time[-1] - traj.time[0]):.3g} s")
     net = float(np.linalg.norm(traj.contact[-1] - traj.contact[0]))
     parts.append(f"net displacement {_format_length(net)}")
     line = "  ·  ".join(parts)
