@@ -69,13 +69,10 @@ def _plan(args) -> int:
         raise InvalidInputError("--seed", args.seed, "expected an integer from 0 to 2**64 - 1")
     if args.max_step is not None and not (math.isfinite(args.max_step) and args.max_step > 0):
         raise InvalidInputError("--max-step", args.max_step, "expected a positive length in metres")
-    from .kinematics.timing import LIMIT_FIELDS, ExecutionLimits
+    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS, LIMIT_FIELDS, check_limit
     limits_given = {name: getattr(args, name) for name in LIMIT_FIELDS if getattr(args, name) is not None}
     for name, value in limits_given.items():
-        try:
-            ExecutionLimits(**{"max_speed": 1.0, "max_accel": 1.0, name: value})
-        except InvalidInputError as err:
-            raise InvalidInputError("--" + name.replace("_", "-"), value, err.reason) from None
+        check_limit("--" + name.replace("_", "-"), value)
     from .trajectory import TRAJECTORY_SUFFIXES, trajectory_stem, trajectory_suffix
     from .visualize import FIGURE_SUFFIXES
 
@@ -105,7 +102,6 @@ def _plan(args) -> int:
         check_global_planner(args.planner, "--planner")
     ensure_warm(quiet=args.quiet or args.json)
     task = load_task(args.task)
-    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS
     limits = dataclasses.replace(task.execution or DEFAULT_EXECUTION_LIMITS, **limits_given)
     if args.max_step is not None:  # the samples' spacing: the task's, or at most the format's 1 mm
         task = dataclasses.replace(task, planner=dataclasses.replace(task.planner, max_step=args.max_step))

@@ -547,12 +547,13 @@ class _Parser:
 
     # -- sections ---------------------------------------------------------------------
     _SHAPES = tuple(fmt.OBJECTS)
+    _SHAPE_CHOICE = f"expected {', '.join(_SHAPES[:-1])} or {_SHAPES[-1]}"
 
     def surface(self, raw) -> Surface:
         if isinstance(raw, dict) and "shape" in raw and not (isinstance(raw["shape"], str)
                                                              and raw["shape"] in self._SHAPES):
             # The shape first: the keys of an unknown shape ({shape: cube, size: 0.2}) are not the error.
-            raise self.error("object.shape", raw["shape"], "expected sphere, ellipsoid or parametric")
+            raise self.error("object.shape", raw["shape"], self._SHAPE_CHOICE)
         if isinstance(raw, dict) and raw.get("shape") == "parametric":
             m = self.mapping("object", raw, required=fmt.PARAMETRIC.required, optional=fmt.PARAMETRIC.optional)
             return self.user_surface(m["module"], m["function"], m.get("parameters", {}))
@@ -571,7 +572,7 @@ class _Parser:
                 return Ellipsoid(axes)
         m = self.mapping("object", raw, required=("shape",), optional=tuple(dict.fromkeys(  # raises
             k for section in fmt.OBJECTS.values() for k in section.required + section.optional)))
-        raise self.error("object.shape", m["shape"], "expected sphere, ellipsoid or parametric")
+        raise self.error("object.shape", m["shape"], self._SHAPE_CHOICE)
 
     def user_surface(self, module, function, parameters) -> Surface:
         """The surface ``function(**parameters)`` of a Python file in the task's folder returns
@@ -623,7 +624,7 @@ class _Parser:
             raise self.error(name, raw, "mixes a physical pose (orientation, contact) and a chart state "
                                         "(u, x, psi): give one of them")
         if isinstance(raw, dict) and any(k in raw for k in chart_keys):
-            m = self.mapping(name, raw, required=fmt.CHART_STATE.required)
+            m = self.mapping(name, raw, required=chart_keys)
             u = np.array(self.vec(f"{name}.u", m["u"], 2))
             x = np.array(self.vec(f"{name}.x", m["x"], 2))
             psi = self.num(f"{name}.psi", m["psi"])
@@ -633,7 +634,7 @@ class _Parser:
             except InvalidInputError as err:
                 raise self.error(err.field, err.value, f"contact {err.reason}") from None
             return RollingState.of(surface.domain.wrap(u), x, psi), (R, x), f"{name}.x"
-        m = self.mapping(name, raw, required=fmt.POSE.required)
+        m = self.mapping(name, raw, required=pose_keys)
         R = self.orientation(f"{name}.orientation", m["orientation"])
         contact = np.array(self.vec(f"{name}.contact", m["contact"], 2))
         try:

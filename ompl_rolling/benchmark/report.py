@@ -120,8 +120,8 @@ def write_report(records: list[dict], folder: Path, *, title: str, command: str,
 def _rest_of_wall_time(records: list[dict]) -> str:
     """What a run's wall time holds besides planning, with the medians over the runs."""
     def total(key):
-        return sum(v for r in records if (v := r.get(key)) is not None and math.isfinite(v))
-    walls = [r for r in records if r.get("wall_time") is not None and math.isfinite(r["wall_time"])]
+        return sum(v for r in records if _finite(v := r.get(key)))
+    walls = [r for r in records if _finite(r.get("wall_time"))]
     setup, verify, timing = total("setup_time"), total("verify_time"), total("timing_time")
     rest = sum(r["wall_time"] - r["planning_time"] for r in walls) - setup - verify - timing
     return (f"over all {len(walls)} runs: {setup:.1f} s loading tasks and building their setups (the first run "

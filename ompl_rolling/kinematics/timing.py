@@ -39,8 +39,16 @@ from ..errors import NumericalFailure
 from ..world.obstacles import real
 from .plane_paths import CORNER_ANGLE, end_headings, plane_pieces
 
-#: The fields of :class:`ExecutionLimits`, in order (the task file's ``execution`` keys).
+#: The fields of :class:`ExecutionLimits`, in order (the task file's ``execution`` keys), and
+#: those every set of limits has.
 LIMIT_FIELDS = ("max_speed", "max_accel", "max_angular_speed", "max_angular_accel")
+REQUIRED_LIMITS = LIMIT_FIELDS[:2]
+
+
+def check_limit(name: str, value) -> float:
+    """A limit's value as a float: a positive finite number (an InvalidInputError naming
+    ``name`` otherwise)."""
+    return real(name, value, positive=True)
 #: Samples nearer than this along the path (m) are one grid point of the profile.
 MIN_STEP = 1e-9
 #: Sides of the polygons that stand for the acceleration limits' circles.
@@ -67,8 +75,8 @@ class ExecutionLimits:
     def __post_init__(self):
         for name in LIMIT_FIELDS:
             value = getattr(self, name)
-            if value is not None or name in ("max_speed", "max_accel"):
-                object.__setattr__(self, name, real(name, value, positive=True))
+            if value is not None or name in REQUIRED_LIMITS:
+                object.__setattr__(self, name, check_limit(name, value))
 
     def as_dict(self) -> dict:
         return {k: v for k, v in vars(self).items() if v is not None}

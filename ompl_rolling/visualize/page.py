@@ -20,8 +20,7 @@ from ._common import _check_suffix
 from .scene import scene_glb
 
 PAGE_SUFFIXES = (".html",)
-#: The pinned three.js: its release, and the modules the page imports (name → file).
-THREE_REVISION = "160"
+#: The modules of the pinned three.js (r160) that the page imports: name → file.
 THREE_MODULES = {
     "three": "three.module.min.js",
     "three/addons/utils/BufferGeometryUtils.js": "BufferGeometryUtils.js",

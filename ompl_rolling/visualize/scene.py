@@ -99,6 +99,8 @@ def _add_animation(glb: bytes, node_name: str, times, translations, quaternions)
     binary = b""
     if rest:
         bin_length, bin_type = struct.unpack_from("<I4s", rest, 0)
+        if bin_type != b"BIN\0":  # pragma: no cover - trimesh's own output
+            raise ValueError("a GLB whose second chunk is not its binary one")
         binary = rest[8:8 + bin_length]
     arrays = [np.asarray(times, dtype="<f4"), np.asarray(translations, dtype="<f4"),
               np.asarray(quaternions, dtype="<f4")]
