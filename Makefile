@@ -19,7 +19,7 @@ demo: $(STAMP)
 	$(PY) examples/corridor.py --out out/corridor
 	$(VENV)/bin/ompl-rolling verify out/corridor/trajectory.json --task configs/corridor.yaml
 
-# Speed and accuracy of the geometry, the local planner and planning; the plans' targets
+# Speed and accuracy of the geometry, the local planner and planning, a command's wall time; the plans' targets
 # (this package's planner, 10 seeds of the corridor and the clutter tasks; 20 pairs of each
 # free-space set against the continuation baseline); then the planner comparison on
 # configs/bench (reports: benchmarks/results/*/report.md; about 1 h 30 on 2 cores).
@@ -27,6 +27,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_geometry.py --out benchmarks/results/geometry.json
 	$(PY) benchmarks/bench_local.py --out benchmarks/results/local.json
 	$(PY) benchmarks/bench_planning.py --out benchmarks/results/planning.json
+	$(PY) benchmarks/bench_startup.py --out benchmarks/results/startup.json
 	$(VENV)/bin/ompl-rolling bench configs/corridor.yaml configs/bench/clutter --planners LocalLocal-pair \
 	    --runs 10 --jobs 2 --out benchmarks/results/targets
 	$(VENV)/bin/ompl-rolling bench configs/bench/free_space --planners LocalLocal-pair,Continuation \

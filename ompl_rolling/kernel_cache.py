@@ -31,8 +31,9 @@ from pathlib import Path
 def kernel_modules() -> list:
     """The modules whose numba kernels are cached."""
     from .geometry import _kernels
+    from .kinematics import _speed_profile
     from .world import distance_bounds
-    return [_kernels, distance_bounds]
+    return [_kernels, _speed_profile, distance_bounds]
 
 
 def dispatchers() -> list:
@@ -72,7 +73,7 @@ def is_warm() -> bool:
 def warm() -> float:
     """Compile (or load) every kernel a plan of a built-in object needs; returns the seconds
     it took. Plans a short motion of a ball and of a triaxial ellipsoid among one obstacle
-    of each kind, and verifies it."""
+    of each kind, times and verifies it."""
     import trimesh
 
     from .planning import RollingSetup
@@ -93,7 +94,7 @@ def warm() -> float:
                 "goal": {"orientation": [0, 0, 0.38268343, 0.92387953], "contact": [0.1, 0.1]},
                 "planner": {"global": "RRTConnect", "time": 30.0, "seed": 0}}, base_dir=folder)
             setup = RollingSetup.from_task(task)
-            setup.verify(setup.solve(time=30.0, seed=0))
+            setup.verify(setup.solve(time=30.0, seed=0).timed())
     _stamp().write_text(json.dumps({"seconds": round(time.perf_counter() - began, 1)}))
     return time.perf_counter() - began
 

@@ -89,7 +89,6 @@ from typing import NamedTuple
 
 import numpy as np
 import yaml
-from scipy.spatial.transform import Rotation
 
 from . import task_format as fmt
 from .errors import ChartDomainError, InputWarning, InvalidInputError, NumericalFailure, short_repr
@@ -100,6 +99,7 @@ from .kinematics.rolling import RollingState
 from .kinematics.timing import ExecutionLimits
 from .local.families import FAMILIES
 from .local.planner import MODES, QUANTA, default_neighbourhood
+from .rotations import rotation_exp
 from .world import Box, Cylinder, HalfSpace, Mesh, PlaneBounds, World
 from .world.obstacles import real, vector
 
@@ -650,14 +650,14 @@ class _Parser:
         if isinstance(raw, dict):
             if "yaw" in raw:
                 m = self.mapping(field, raw, required=fmt.YAW.required)
-                return Rotation.from_rotvec([0.0, 0.0, self.num(f"{field}.yaw", m["yaw"])]).as_matrix()
+                return rotation_exp(np.array([0.0, 0.0, self.num(f"{field}.yaw", m["yaw"])]))
             m = self.mapping(field, raw, required=fmt.AXIS_ANGLE.required)
             axis = np.array(self.vec(f"{field}.axis", m["axis"], 3))
             angle = self.num(f"{field}.angle", m["angle"])
             length = float(np.linalg.norm(axis))
             if not length > 0:
                 raise self.error(f"{field}.axis", m["axis"], "expected a non-zero axis")
-            return Rotation.from_rotvec(axis / length * angle).as_matrix()
+            return rotation_exp(axis / length * angle)
         if not isinstance(raw, (list, tuple, np.ndarray)):
             raise self.error(field, raw, "expected a quaternion [x, y, z, w], {axis: [x, y, z], angle: a} or {yaw: a}")
         q = np.array(self.vec(field, raw, 4))

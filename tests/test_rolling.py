@@ -164,3 +164,38 @@ def test_general_curve_stops_at_the_chart_boundary(sphere):
     assert failure.value.s_reached == pytest.approx(0.028, abs=1e-6)
     path = roll_curve(sphere, state, lambda s: 0.0, 0.01)
     assert np.max(np.diff(path.s)) <= 0.1 / 200 + 1e-15 and path.s[-1] == 0.01
+
+
+def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):
+    """A sphere is developed in closed form (R(h) = R_z(κh) exp(h[ω₀ − κe₃]×) R(0)); the
+    integrator, on an ellipsoid one rounding step away from that sphere, agrees at every
+    segment end, and both stop where the contact leaves the chart."""
+    from ompl_rolling.geometry.development import DevelopmentFailed, develop
+    from ompl_rolling.geometry.surface import Ellipsoid
+
+    near = Ellipsoid((np.nextafter(0.1, 1.0), 0.1, 0.1))
+    assert near._kernel_args[2][0] != near._kernel_args[2][1]  # the integrator's path
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        n = int(rng.integers(1, 10))
+        pieces = (rng.uniform(-math.pi, math.pi, n), rng.uniform(0.0, 0.25, n),
+                  rng.normal(0.0, 15.0, n) * (rng.random(n) < 0.7))
+        u0 = [rng.uniform(0.5, math.pi - 0.5), rng.uniform(-math.pi, math.pi)]
+        psi0 = rng.uniform(-3.0, 3.0)
+        try:
+            reference = develop(near, u0, psi0, [0.1, -0.2], *pieces, max_step=0.01)
+        except DevelopmentFailed:
+            with pytest.raises(DevelopmentFailed, match="left the chart"):
+                develop(sphere, u0, psi0, [0.1, -0.2], *pieces)
+            continue
+        exact = develop(sphere, u0, psi0, [0.1, -0.2], *pieces, max_step=0.01)
+        assert np.max(np.diff(exact.s)) <= 0.01 + 1e-15
+        a, b = reference.segment_ends, exact.segment_ends
+        np.testing.assert_allclose(exact.s[b], reference.s[a], atol=1e-14)
+        np.testing.assert_allclose(exact.u[b], reference.u[a], atol=1e-10)
+        np.testing.assert_allclose(exact.psi[b], reference.psi[a], atol=1e-10)
+        np.testing.assert_allclose(exact.x[b], reference.x[a], atol=1e-12)
+    # Straight over the pole at u1 = 0 (the domain ends at 0.02): stopped within 1e-3 rad of that.
+    with pytest.raises(DevelopmentFailed, match="left the chart") as failure:
+        develop(sphere, [0.3, 0.0], 0.0, [0.0, 0.0], [math.pi], [0.04])
+    assert 0.028 <= failure.value.s_reached <= 0.028 + 1e-4

@@ -103,9 +103,59 @@ def test_the_limits_hold_between_samples_too():
         for k in range(n - 1):
             v[k + 1] = 2 * (s[k + 1] - s[k]) / (t[k + 1] - t[k]) - v[k]
         tangential = np.diff(v) / np.diff(t)
-        # At both ends of every interval: |(tangential, v²/ρ)| ≤ A (1e-6: toppra's tolerances).
+        # At both ends of every interval: |(tangential, v²/ρ)| ≤ A (1e-6: the profile's round-off slack).
         for end in (v[:-1], v[1:]):
             assert np.max(np.hypot(tangential, end ** 2 / rho)) <= accel * (1 + 1e-6), n
+
+
+def _toppra_profile(grid, Pa, Pb, g, x_max):
+    """The same rows solved by the toppra library's TOPP-RA (seidel solver): an oracle."""
+    import toppra
+    from toppra.constraint import ConstraintType, DiscretizationType, LinearConstraint
+    from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+
+    n, facets = Pa.shape
+
+    class Rows(LinearConstraint):
+        def __init__(self):
+            super().__init__()
+            self.identical = True
+            self.discretization_type = DiscretizationType.Interpolation
+            self.constraint_type = ConstraintType.CanonicalLinear
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            *ab_c_f_g, xbound, ubound = canlinear_colloc_to_interpolate(
+                Pa, Pb, np.zeros((n, facets)), np.eye(facets), g, np.column_stack([np.zeros(n), x_max]), None,
+                gridpoints, identical=True)
+            return (*ab_c_f_g, ubound, xbound)
+
+    class Path:
+        path_interval = np.array([grid[0], grid[-1]])
+        dof = 1
+
+    _, sd, _ = toppra.algorithm.TOPPRA([Rows()], Path(), gridpoints=grid, solver_wrapper="seidel"
+                                       ).compute_parameterization(0.0, 0.0)
+    return 0, sd ** 2
+
+
+@pytest.mark.parametrize("limits", [ExecutionLimits(0.1, 0.5, 3.0, 30.0), ExecutionLimits(0.3, 0.2),
+                                    ExecutionLimits(1.0, 2.0, 4.0, 5.0)])
+def test_the_speed_profile_is_toppras(spheroid, monkeypatch, limits):
+    """Our TOPP-RA passes against the toppra library's on the same rows: a spheroid rolled
+    along arcs of changing curvature (angular rates that change direction and size)."""
+    from ompl_rolling.kinematics import timing
+    from ompl_rolling.kinematics.rolling import RollingState, roll_path
+
+    from conftest import bottom_of
+
+    pieces = [[0.0, 0.12, 6.0], [0.72, 0.2, -9.0], [-1.08, 0.15, 0.0], [-1.08, 0.1, 14.0]]
+    path = roll_path(spheroid, RollingState.of(bottom_of(spheroid), [0.0, 0.0], 0.3), pieces, max_step=0.003)
+    R = path.poses()[0]
+    ours = time_samples(path.s, R, pieces, limits)
+    monkeypatch.setattr(timing, "speed_profile", _toppra_profile)
+    theirs = time_samples(path.s, R, pieces, limits)
+    assert ours[-1] == pytest.approx(theirs[-1], rel=1e-6)
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-6 * theirs[-1])
 
 
 def test_the_motion_stops_at_every_corner_and_nowhere_else():

@@ -11,6 +11,9 @@ derivatives, one row each:
 
     D[0] = f,  D[1] = f_u,  D[2] = f_v,  D[3] = f_uu,  D[4] = f_uv,  D[5] = f_vv
 
+:func:`develop` integrates the contact equations, but for a sphere (an ellipsoid with equal
+axes), which it rolls in closed form (:func:`_develop_sphere`).
+
 Every kernel is compiled once per machine and cached on disk (``cache=True``), for
 every surface: nothing here depends on a particular surface at compile time (a compiled
 function passed as an argument would make numba specialise, and refuse to cache, each
@@ -310,6 +313,9 @@ def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, 
     apart); ``segment_end_rows[k]`` is the row of the end of segment k.
     Periodic chart coordinates are not wrapped here.
     """
+    if kind == ELLIPSOID and params[0] == params[1] and params[1] == params[2]:
+        return _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curvatures,
+                               max_step, record, max_steps)
     n_seg = headings.shape[0]
     cap = n_seg + 2
     if record:
@@ -397,6 +403,184 @@ def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, 
                 h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok else 0.25)
                 if h < 1e-14 * (length + 1e-300):
                     return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total + sigma
+        s_total += length
+        seg_rows[seg] = n - 1
+    return OK, y, samples[:n], seg_rows, s_total
+
+
+@njit(cache=True)
+def develop_ends(kind, chart, params, lower, upper, periodic, y0, headings, lengths, curvatures, rtol, atol,
+                 h_init, max_steps):
+    """:func:`develop` of m plane paths of n pieces each (rows of the (m, n) arrays), all from
+    y0: ``(status (m,), ends (m, n + 1, 5))``, ends holding the start and every segment end
+    (NaN where that path failed). One call for many rolls, as a finite-difference Jacobian needs."""
+    m, n = headings.shape
+    status = np.empty(m, dtype=np.int64)
+    ends = np.full((m, n + 1, STATE_SIZE), np.nan)
+    for r in range(m):
+        st, _, samples, rows, _ = develop(kind, chart, params, lower, upper, periodic, y0, headings[r], lengths[r],
+                                          curvatures[r], rtol, atol, h_init, np.inf, False, max_steps)
+        status[r] = st
+        if st == OK:
+            ends[r, 0] = y0
+            for k in range(n):
+                ends[r, k + 1] = samples[rows[k], 1:]
+    return status, ends
+
+
+@njit(cache=True)
+def _rest_rotation(params, u1, u2, psi, D, F, R):
+    """R = W(ψ) F(u)ᵀ (the body's orientation at a contact state), F the Gauss frame."""
+    ellipsoid_derivs(params, u1, u2, D)
+    m11, m12, m22, _, _ = metric_and_torsion(D)
+    for r in range(3):
+        F[r, 0] = D[1, r] / m11
+        F[r, 1] = (D[2, r] - m12 * F[r, 0]) / m22
+    F[0, 2] = F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1]
+    F[1, 2] = F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1]
+    F[2, 2] = F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]
+    c, s = math.cos(psi), math.sin(psi)
+    for col in range(3):
+        R[0, col] = c * F[col, 0] - s * F[col, 1]
+        R[1, col] = -s * F[col, 0] - c * F[col, 1]
+        R[2, col] = -F[col, 2]
+
+
+@njit(cache=True)
+def _angle_difference(a, b):
+    """a - b in [-π, π]."""
+    d = a - b
+    return d - 2.0 * math.pi * np.round(d / (2.0 * math.pi))
+
+
+@njit(cache=True)
+def _sinc(z):
+    return 1.0 - z * z / 6.0 * (1.0 - z * z / 20.0) if abs(z) < 1e-3 else math.sin(z) / z
+
+
+@njit(cache=True)
+def _sphere_step(params, y, alpha, kap, h, D, F, R, E, y_new):
+    """Exact roll of a sphere for arc length h along a plane arc (heading α at its start,
+    curvature κ), without slip or spin.
+
+    The angular velocity is ω(σ) = e3 × w(σ) / r, w the plane velocity; it turns with the
+    heading, so ``R(h) = R_z(κh) exp(h [ω(0) - κ e3]×) R(0)``. The new state is read off
+    R(h): the contact is the body point ``-r R(h)ᵀ e3``, and ψ follows from
+    ``R x_o = (cos ψ, -sin ψ, 0)``; u2 and ψ are continued from y (the caller keeps the
+    step short enough that neither changes by π)."""
+    rad = params[0]
+    i = int(params[3])
+    j = (i + 1) % 3
+    k = (i + 2) % 3
+    _rest_rotation(params, y[U1], y[U2], y[PSI], D, F, R)
+    # Rotation vector h (ω(0) - κ e3), and Rodrigues' formula for its exponential E.
+    w0 = -math.sin(alpha) * h / rad
+    w1 = math.cos(alpha) * h / rad
+    w2 = -kap * h
+    theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    a = _sinc(theta)
+    half = _sinc(0.5 * theta)
+    b = 0.5 * half * half  # (1 - cos θ) / θ²
+    E[0, 0] = 1.0 - b * (w1 * w1 + w2 * w2)
+    E[1, 1] = 1.0 - b * (w0 * w0 + w2 * w2)
+    E[2, 2] = 1.0 - b * (w0 * w0 + w1 * w1)
+    E[0, 1] = -a * w2 + b * w0 * w1
+    E[1, 0] = a * w2 + b * w0 * w1
+    E[0, 2] = a * w1 + b * w0 * w2
+    E[2, 0] = -a * w1 + b * w0 * w2
+    E[1, 2] = -a * w0 + b * w1 * w2
+    E[2, 1] = a * w0 + b * w1 * w2
+    cz, sz = math.cos(kap * h), math.sin(kap * h)
+    # R(h) = R_z E R(0), written over F (no longer needed).
+    for col in range(3):
+        e0 = E[0, 0] * R[0, col] + E[0, 1] * R[1, col] + E[0, 2] * R[2, col]
+        e1 = E[1, 0] * R[0, col] + E[1, 1] * R[1, col] + E[1, 2] * R[2, col]
+        F[0, col] = cz * e0 - sz * e1
+        F[1, col] = sz * e0 + cz * e1
+        F[2, col] = E[2, 0] * R[0, col] + E[2, 1] * R[1, col] + E[2, 2] * R[2, col]
+    # The contact on the body, -r R(h)ᵀ e3, in the chart (axes i, j, k).
+    pi_, pj, pk = -F[2, i], -F[2, j], -F[2, k]
+    y_new[U1] = math.atan2(math.hypot(pj, pk), pi_)
+    y_new[U2] = y[U2] + _angle_difference(math.atan2(pk, pj), y[U2])
+    ellipsoid_derivs(params, y_new[U1], y_new[U2], D)
+    norm = math.sqrt(_dot(D, 1, 1))
+    cx = (F[0, 0] * D[1, 0] + F[0, 1] * D[1, 1] + F[0, 2] * D[1, 2]) / norm
+    cy = (F[1, 0] * D[1, 0] + F[1, 1] * D[1, 1] + F[1, 2] * D[1, 2]) / norm
+    y_new[PSI] = y[PSI] + _angle_difference(math.atan2(-cy, cx), y[PSI])
+    # The plane contact moves along the arc's chord.
+    chord = h * _sinc(0.5 * kap * h)
+    mid = alpha + 0.5 * kap * h
+    y_new[X1] = y[X1] + chord * math.cos(mid)
+    y_new[X2] = y[X2] + chord * math.sin(mid)
+
+
+@njit(cache=True)
+def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curvatures, max_step, record,
+                    max_steps):
+    """:func:`develop` on a sphere, in closed form (:func:`_sphere_step`): exact to round-off.
+
+    Steps are short enough to continue the angles and to stop, like the integrator, where
+    the contact leaves the chart's domain: a step rolls at most 1 / max(1/r, |u2'|, |ψ'|)
+    (about a radian of each, at the rates where it starts), and at most the distance to
+    the domain's edge (r times the latitude to go) plus 1e-3 r, so the contact never goes
+    more than 1e-3 rad into the pole margin and, near a pole, where the rates change
+    fast, u2 turns by less than π/2 in a step."""
+    rad = params[0]
+    n_seg = headings.shape[0]
+    cap = n_seg + 2
+    if record:
+        total = 0.0
+        for k in range(n_seg):
+            total += lengths[k]
+        cap += int(total / max_step) + 16
+    samples = np.empty((cap, 6))
+    seg_rows = np.full(n_seg, -1, dtype=np.int64)
+    D = np.empty((6, 3))
+    F = np.empty((3, 3))
+    R = np.empty((3, 3))
+    E = np.empty((3, 3))
+    rate = np.empty(STATE_SIZE)
+    y = y0.copy()
+    y_new = np.empty(STATE_SIZE)
+    samples[0, 0] = 0.0
+    samples[0, 1:] = y
+    n = 1
+    s_total = 0.0
+    steps = 0
+    for seg in range(n_seg):
+        length = lengths[seg]
+        kap = curvatures[seg]
+        sigma = 0.0
+        while sigma < length:
+            if steps >= max_steps:
+                return TOO_MANY_STEPS, y, samples[:n], seg_rows, s_total + sigma
+            alpha = headings[seg] + kap * sigma
+            if not _rates(ELLIPSOID, 0, params, y, alpha, D, rate):
+                return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total + sigma
+            h = 1.0 / max(1.0 / rad, abs(rate[U2]), abs(rate[PSI]))  # about a radian of each angle
+            for c in range(2):
+                if not periodic[c]:
+                    h = min(h, rad * (min(y[c] - lower[c], upper[c] - y[c]) + 1e-3))
+            h = min(h, max_step)
+            last = sigma + h >= length * (1.0 - 1e-14)
+            if last:
+                h = length - sigma
+            _sphere_step(params, y, alpha, kap, h, D, F, R, E, y_new)
+            for c in range(STATE_SIZE):
+                y[c] = y_new[c]
+            sigma = length if last else sigma + h
+            steps += 1
+            if record or last:
+                if n == samples.shape[0]:
+                    grown = np.empty((2 * n, 6))
+                    grown[:n] = samples[:n]
+                    samples = grown
+                samples[n, 0] = s_total + sigma
+                samples[n, 1:] = y
+                n += 1
+            for c in range(2):
+                if not periodic[c] and (y[c] <= lower[c] or y[c] >= upper[c]):
+                    return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
         s_total += length
         seg_rows[seg] = n - 1
     return OK, y, samples[:n], seg_rows, s_total

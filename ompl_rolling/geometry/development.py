@@ -143,3 +143,25 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
         raise DevelopmentFailed(status, y_end, float(s_reached), surface)
     return Development(s=samples[:, 0], u=dom.wrap(samples[:, 1:3]), psi=samples[:, 3],
                        x=samples[:, 4:6], segment_ends=rows)
+
+
+def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures, *,
+                 tolerance: float = DEFAULT_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
+    """Roll ``surface`` from one state along m plane paths at once: the rows of the (m, n)
+    arrays ``headings``, ``lengths``, ``curvatures`` (as in :func:`develop`).
+
+    Returns ``(ok (m,), ends (m, n + 1, 5))``: whether each path was rolled to its end, and
+    its state (u1, u2, ψ, x1, x2) at the start and at every segment end (periodic chart
+    coordinates not wrapped; NaN for a path that failed). For callers that roll many
+    variations of one path (a finite-difference Jacobian): the inputs are not checked
+    beyond their shapes.
+    """
+    headings, lengths, curvatures = (np.ascontiguousarray(a, dtype=float) for a in (headings, lengths, curvatures))
+    if not (headings.ndim == 2 and headings.shape == lengths.shape == curvatures.shape):
+        raise InvalidInputError("segments", (headings.shape, lengths.shape, curvatures.shape),
+                                "headings, lengths and curvatures must be 2-D of equal shape")
+    y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]], dtype=float)
+    status, ends = _kernels.develop_ends(*surface._kernel_args, *surface.domain.kernel_arrays, y0, headings, lengths,
+                                         curvatures, tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
+                                         MAX_STEPS)
+    return status == _kernels.OK, ends

@@ -53,14 +53,14 @@ def path_length(pieces) -> float:
     return float(np.sum(p[:, 1]))
 
 
-def subdivide(pieces, parts: int) -> np.ndarray:
-    """Each piece cut into ``parts`` equal pieces (the same path, more segment ends)."""
-    p = plane_pieces(pieces)
-    if parts == 1:
-        return p
+def subdivide_paths(pieces: np.ndarray, parts: int) -> np.ndarray:
+    """Each piece of m paths (m, n, 3) cut into ``parts`` equal pieces: (m, n × parts, 3), the
+    same paths with more segment ends."""
+    m, n = pieces.shape[:2]
     fractions = np.arange(parts) / parts
-    headings = p[:, :1] + p[:, 2:3] * p[:, 1:2] * fractions[None, :]
-    return np.column_stack([headings.ravel(), np.repeat(p[:, 1] / parts, parts), np.repeat(p[:, 2], parts)])
+    headings = pieces[..., 0:1] + pieces[..., 2:3] * pieces[..., 1:2] * fractions
+    return np.stack([headings.reshape(m, n * parts), np.repeat(pieces[..., 1] / parts, parts, axis=1),
+                     np.repeat(pieces[..., 2], parts, axis=1)], axis=-1)
 
 
 def reversed_path(pieces) -> np.ndarray:

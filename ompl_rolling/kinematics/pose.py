@@ -9,10 +9,11 @@ frame ``F = [x_o y_o z_o]`` at the contact ``u`` and
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import InvalidInputError
 from ..geometry.surface import Surface
+from ..rotations import matrix_from_quaternion, quaternion_from_matrix
+from ..rotations import rotation_angle as rotation_angle_of
 
 
 def plane_frame(psi) -> np.ndarray:
@@ -93,18 +94,15 @@ def quaternion_to_matrix(q, field: str = "orientation") -> np.ndarray:
     norm = np.linalg.norm(q, axis=-1)
     if np.any(norm < 1e-9):
         raise InvalidInputError(field, q.tolist(), "quaternion of zero length")
-    return Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(q.shape[:-1] + (3, 3))
+    return matrix_from_quaternion(q)
 
 
 def matrix_to_quaternion(R) -> np.ndarray:
     """Quaternion (x, y, z, w) with w ≥ 0 of rotation matrices R (..., 3, 3)."""
-    R = np.asarray(R, dtype=float)
-    q = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat()
-    q *= np.where(q[:, 3:] < 0, -1.0, 1.0)
-    return q.reshape(R.shape[:-2] + (4,))
+    return quaternion_from_matrix(R)
 
 
 def rotation_angle(R_a, R_b) -> np.ndarray:
     """Angle (radians) of the rotation R_aᵀ R_b, robust near 0 and π."""
     rel = np.swapaxes(np.asarray(R_a), -1, -2) @ np.asarray(R_b)
-    return np.linalg.norm(Rotation.from_matrix(rel.reshape(-1, 3, 3)).as_rotvec(), axis=-1).reshape(rel.shape[:-2])
+    return rotation_angle_of(rel)

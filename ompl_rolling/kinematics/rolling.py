@@ -7,7 +7,6 @@ import numbers
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import InvalidInputError
 from ..geometry import _kernels
@@ -152,6 +151,8 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     events = [boundary(c, b) for c in range(2) if not dom.periodic[c] for b in (dom.lower[c], dom.upper[c])]
     y0 = np.array([*state.u, state.psi, *state.x])
     s_eval = np.linspace(0.0, length, max(2, int(np.ceil(length / max_step)) + 1))
+    from scipy.integrate import solve_ivp  # here: importing it costs 0.1 s of every start
+
     sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", t_eval=s_eval, events=events,
                     rtol=tolerance, atol=tolerance * surface.size * 1e-2)
     if sol.status == 1:  # a domain boundary was reached

@@ -16,10 +16,10 @@ the body does not spin), its angular acceleration ``w s̈ + w' ṡ²``. With ``x
 Each norm is replaced by the regular polygon inscribed in its circle with a vertex on the
 ``u`` axis (:data:`POLYGON_SIDES` sides): exact when the path is straight and at most
 ``1 − cos(π/n)`` (0.5 %) conservative elsewhere. The fastest profile under linear
-constraints in ``(u, x)`` is what TOPP-RA (toppra) computes: the controllable sets
-backwards, then the greedy forward pass, one 2-variable LP per sample. Between samples the
-acceleration ``u`` is constant; it is checked at both ends of its interval (toppra's
-*interpolation* discretization), and as the constraints are linear in ``x``, which is
+constraints in ``(u, x)`` is TOPP-RA's (:mod:`._speed_profile`): the controllable sets
+backwards, then the greedy forward pass. Between samples the acceleration ``u`` is
+constant; it is checked at both ends of its interval (TOPP-RA's *interpolation*
+discretization), and as the constraints are linear in ``x``, which is
 linear in ``s`` there, the limits hold all along it, at the values (``κ``, ``w``, ``w'``) of
 the samples.
 
@@ -33,10 +33,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import NumericalFailure
+from ..rotations import rotation_exp, rotation_log
 from ..world.obstacles import real
+from ._speed_profile import OK, speed_profile
 from .plane_paths import CORNER_ANGLE, end_headings, plane_pieces
 
 #: The fields of :class:`ExecutionLimits`, in order (the task file's ``execution`` keys), and
@@ -158,13 +159,13 @@ def _curvature(p: np.ndarray, at: np.ndarray) -> np.ndarray:
 def _time_section(grid, R, p, limits: ExecutionLimits) -> np.ndarray:
     """Times at the distinct arc lengths ``grid`` (orientations ``R``), from rest to rest."""
     halved = len(grid) == 2
-    if halved:  # one interval: halve it (toppra needs a stage between two rests)
-        half = Rotation.from_matrix(R[1] @ R[0].T).as_rotvec() / 2
+    if halved:  # one interval: halve it (one constant acceleration cannot start and end at rest)
+        half = rotation_log(R[1] @ R[0].T) / 2
         grid = np.array([grid[0], (grid[0] + grid[1]) / 2, grid[1]])
-        R = np.stack([R[0], Rotation.from_rotvec(half).as_matrix() @ R[0], R[1]])
+        R = np.stack([R[0], rotation_exp(half) @ R[0], R[1]])
     # Each interval's angular rate per metre (world frame) and the plane path's curvature.
     h = np.diff(grid)
-    w = Rotation.from_matrix(np.einsum("mij,mkj->mik", R[1:], R[:-1])).as_rotvec() / h[:, None]
+    w = rotation_log(np.einsum("mij,mkj->mik", R[1:], R[:-1])) / h[:, None]
     kappa = _curvature(p, grid[:-1] + h / 2)
     # Per sample: the mean of its two intervals' rates, the larger curvature.
     w_at = np.concatenate([w[:1], (w[:-1] + w[1:]) / 2, w[-1:]])
@@ -181,17 +182,14 @@ def _time_section(grid, R, p, limits: ExecutionLimits) -> np.ndarray:
                                   interval_rate[-1:]])
         x_max = np.minimum(x_max, np.divide(limits.max_angular_speed ** 2, fastest ** 2,
                                             out=np.full(len(grid), np.inf), where=fastest > 0))
-    sd = _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits)
+    sd = _optimal_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits)
     dt = 2.0 * h / (sd[:-1] + sd[1:])  # constant acceleration on each interval
     t_grid = np.concatenate([[0.0], np.cumsum(dt)])
     return t_grid[[0, 2]] if halved else t_grid
 
 
-def _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits: ExecutionLimits) -> np.ndarray:
-    import toppra
-    from toppra.constraint import ConstraintType, DiscretizationType, LinearConstraint
-    from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
-
+def _optimal_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits: ExecutionLimits) -> np.ndarray:
+    """Speeds ṡ at the grid points of the time-optimal profile from rest to rest."""
     n = len(grid)
     # v = a u + b x, four components: the contact's acceleration (tangential, normal) and the
     # body's angular acceleration in the plane of w and w' (along w, across it).
@@ -205,45 +203,21 @@ def _toppra_speeds(grid, w_at, rate, dw, kappa_at, x_max, limits: ExecutionLimit
     a[:, 2] = rate
     b[:, 2] = along
     b[:, 3] = across
+    # In a length unit of max_speed × 1 s the top speed is 1: x is of order one, as the
+    # profile's tolerance expects.
+    scale = limits.max_speed
+    a, b, x_max = a * scale, b * scale ** 2, x_max / scale ** 2
     angles = (2 * np.arange(POLYGON_SIDES) + 1) * math.pi / POLYGON_SIDES  # facet normals; a vertex on u
     normals = np.column_stack([np.cos(angles), np.sin(angles)])
     inner = math.cos(math.pi / POLYGON_SIDES)
     blocks = [(slice(0, 2), limits.max_accel)]
     if limits.max_angular_accel is not None:
         blocks.append((slice(2, 4), limits.max_angular_accel))
-    F = np.zeros((POLYGON_SIDES * len(blocks), 4))
-    g = np.zeros(POLYGON_SIDES * len(blocks))
-    for k, (columns, radius) in enumerate(blocks):
-        F[k * POLYGON_SIDES:(k + 1) * POLYGON_SIDES, columns] = normals
-        g[k * POLYGON_SIDES:(k + 1) * POLYGON_SIDES] = radius * inner
-
-    class RollingLimits(LinearConstraint):
-        def __init__(self):
-            super().__init__()
-            self.identical = True
-            # Each interval's constant acceleration is checked at both of its ends (x_k and
-            # x_{k+1} = x_k + 2 Δs u_k): the constraints are linear in x, so then everywhere on it.
-            self.discretization_type = DiscretizationType.Interpolation
-            self.constraint_type = ConstraintType.CanonicalLinear
-
-        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-            *ab_c_f_g, xbound, ubound = canlinear_colloc_to_interpolate(
-                a, b, np.zeros((n, 4)), F, g, np.column_stack([np.zeros(n), x_max]), None, gridpoints,
-                identical=True)
-            return (*ab_c_f_g, ubound, xbound)
-
-    # toppra's tolerances are absolute (1e-8 on x): in a length unit of max_speed × 1 s the top
-    # speed is 1 and a sample's x near rest ~0.1, not ~1e-4.
-    scale = limits.max_speed
-    a, b, x_max = a * scale, b * scale ** 2, x_max / scale ** 2
-
-    class Path:  # all toppra asks of the path here: its interval (the constraint knows the rest)
-        path_interval = np.array([grid[0], grid[-1]]) / scale
-        dof = 1
-
-    solver = toppra.algorithm.TOPPRA([RollingLimits()], Path(), gridpoints=grid / scale, solver_wrapper="seidel")
-    _, sd, _ = solver.compute_parameterization(0.0, 0.0)
-    if sd is None or not np.all(np.isfinite(sd)):
+    # Facet f of a polygon: normals[f] · (a u + b x)[its two columns] ≤ radius cos(π / sides).
+    Pa = np.concatenate([a[:, columns] @ normals.T for columns, _ in blocks], axis=1)
+    Pb = np.concatenate([b[:, columns] @ normals.T for columns, _ in blocks], axis=1)
+    g = np.concatenate([np.full(POLYGON_SIDES, radius * inner) for _, radius in blocks])
+    status, x = speed_profile(grid / scale, Pa, Pb, g, x_max)
+    if status != OK or not np.all(np.isfinite(x)):
         raise NumericalFailure(f"no speed profile within the limits over s in [{grid[0]:.6g}, {grid[-1]:.6g}] m")
-    return np.maximum(sd, 0.0) * scale
-
+    return np.sqrt(np.maximum(x, 0.0)) * scale

@@ -39,11 +39,11 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..errors import InvalidInputError, NumericalFailure
-from ..geometry.development import develop
+from ..geometry.development import DEFAULT_TOLERANCE, develop_ends
 from ..geometry.surface import Surface
 from ..kinematics.pose import rotation_angle, state_to_pose
+from ..kinematics.plane_paths import subdivide_paths
 from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_path
-from ..kinematics.plane_paths import subdivide
 
 #: Integration accuracy while optimizing (the final path is rolled at the default 1e-12).
 _SEARCH_TOLERANCE = 1e-10
@@ -151,11 +151,17 @@ class ArcSpline:
         self.bounds = [(None, None), (0.0, max_length / size)] + [(-max_curvature, max_curvature)] * arcs
 
     def pieces(self, z) -> np.ndarray:
-        length = max(float(z[1]), 0.0) * self.size
-        curvature = np.asarray(z[2:], dtype=float) / self.size
+        """(arcs, 3) plane pieces (heading, length, curvature) of z."""
+        return self.pieces_of_rows(np.asarray(z, dtype=float)[None])[0]
+
+    def pieces_of_rows(self, Z) -> np.ndarray:
+        """(m, arcs, 3) plane pieces of each row of Z (m, parameters)."""
+        length = np.maximum(Z[:, 1], 0.0) * self.size
+        curvature = Z[:, 2:] / self.size
         each = length / self.arcs
-        headings = z[0] + np.concatenate([[0.0], np.cumsum(curvature * each)[:-1]])
-        return np.column_stack([headings, np.full(self.arcs, each), curvature])
+        turned = np.cumsum(curvature * each[:, None], axis=1)
+        headings = Z[:, :1] + np.concatenate([np.zeros((len(Z), 1)), turned[:, :-1]], axis=1)
+        return np.stack([headings, np.broadcast_to(each[:, None], headings.shape), curvature], axis=-1)
 
     def objective(self, z) -> float:
         return float(z[1]) * (1.0 + _BENDING * float(np.mean(np.square(z[2:]))))
@@ -178,9 +184,18 @@ class ArcSpline:
         return (fixed + [rng.normal(0.0, 3.0, self.arcs) for _ in range(max(0, count - len(fixed)))])[:count]
 
 
+def _shifted(z: np.ndarray, step: float) -> np.ndarray:
+    """Rows z, then z with each coordinate in turn increased by ``step`` (a forward-difference
+    stencil)."""
+    Z = np.tile(z, (len(z) + 1, 1))
+    Z[np.arange(1, len(z) + 1), np.arange(len(z))] += step
+    return Z
+
+
 class _Evaluator:
-    """The endpoint equations and the constraints at z, from one cached roll per z, with their
-    finite-difference Jacobians. Tracks the best point seen that meets both."""
+    """The endpoint equations and the constraints at z, from one cached roll per z (rolled
+    together with its neighbours when a finite-difference Jacobian needs them all), with
+    their Jacobians. Tracks the best point seen that meets both."""
 
     def __init__(self, surface: Surface, world, start: RollingState, goal: RollingState, spline: ArcSpline,
                  samples_per_arc: int, keep_clear: float, budget: _Budget):
@@ -205,35 +220,84 @@ class _Evaluator:
         per_sample = int(self._has_obstacles) + int(self._bounds is not None) + len(self._chart_coords)
         return per_sample * self.spline.arcs * self.parts
 
-    # -- values ------------------------------------------------------------------------
-    def _roll(self, z: np.ndarray, tolerance: float = _SEARCH_TOLERANCE):
-        """The development of z's path at the constraint samples (None if it left the chart)."""
-        key = z.tobytes()
-        if key not in self._rolls:
-            if len(self._rolls) > 64:
+    # -- rolls -------------------------------------------------------------------------
+    def _develop(self, Z: np.ndarray, tolerance: float) -> list:
+        """States (pieces + 1, 5) at the start and every constraint sample of each row of Z's
+        path (None where it left the chart), rolled in one call; each row is one roll."""
+        self.budget.spend(len(Z))
+        pieces = subdivide_paths(self.spline.pieces_of_rows(Z), self.parts)
+        ok, ends = develop_ends(self.surface, self.start.u, self.start.psi, self.start.x, pieces[..., 0],
+                                pieces[..., 1], pieces[..., 2], tolerance=tolerance)
+        return [e if good else None for good, e in zip(ok, ends)]
+
+    def _ends(self, Z: np.ndarray) -> list:
+        """:meth:`_develop` of the rows of Z at the search's accuracy, cached per z."""
+        keys = [z.tobytes() for z in Z]
+        missing = {k: i for i, k in enumerate(keys) if k not in self._rolls}
+        if missing:
+            if len(self._rolls) + len(missing) > 96:
                 self._rolls.clear()
                 self._values.clear()
-            pieces = subdivide(self.spline.pieces(z), self.parts)
-            self.budget.spend()
-            try:
-                self._rolls[key] = develop(self.surface, self.start.u, self.start.psi, self.start.x, pieces[:, 0],
-                                           pieces[:, 1], pieces[:, 2], tolerance=tolerance)
-            except NumericalFailure:
-                self._rolls[key] = None
-        return self._rolls[key]
+                missing = {k: i for i, k in enumerate(keys)}
+            for k, e in zip(missing, self._develop(Z[list(missing.values())], _SEARCH_TOLERANCE)):
+                self._rolls[k] = e
+        return [self._rolls[k] for k in keys]
 
-    def residual_of(self, dev) -> np.ndarray:
-        """F(z) − goal in units of the size: body (metric), plane, ψ × size."""
-        du = self.surface.domain.difference(dev.final_u, self.goal.u)
-        dpsi = math.remainder(dev.final_psi - self.goal.psi, 2 * math.pi)
-        return np.concatenate([self._metric @ du, dev.final_x - self.goal.x, [self.surface.size * dpsi]]) / self.surface.size
+    def _residuals(self, ends: list) -> np.ndarray:
+        """(m, 5) F(z) − goal of each roll's final state in units of the size (body (metric),
+        plane, ψ × size); ones for a roll that left the chart."""
+        out = np.ones((len(ends), 5))
+        good = [i for i, e in enumerate(ends) if e is not None]
+        if good:
+            Y = np.array([ends[i][-1] for i in good])
+            size = self.surface.size
+            du = self.surface.domain.difference(Y[:, :2], self.goal.u)
+            dpsi = np.remainder(Y[:, 2] - self.goal.psi + math.pi, 2 * math.pi) - math.pi
+            out[good] = np.column_stack([du @ self._metric.T, Y[:, 3:5] - self.goal.x, size * dpsi]) / size
+        return out
+
+    def _constraint_rows(self, Z: np.ndarray, ends: list) -> np.ndarray:
+        """(m, constraint_count) constraint values (≥ 0 where met) of each roll, per sample:
+        clearance, plane bounds, chart edges; −1 for a roll that left the chart."""
+        out = -np.ones((len(ends), self.constraint_count))
+        good = [i for i, e in enumerate(ends) if e is not None]
+        if not good or not self.constraint_count:
+            return out
+        samples = np.array([ends[i][1:] for i in good])  # (g, n, 5): the end of every piece
+        u, psi, x = samples[..., :2], samples[..., 2], samples[..., 3:5]
+        size = self.surface.size
+        values = []
+        if self._has_obstacles:
+            R, t = state_to_pose(self.surface, u.reshape(-1, 2), x.reshape(-1, 2), psi.reshape(-1))
+            step = np.maximum(Z[good, 1], 0.0) * size / samples.shape[1]
+            margin = self.keep_clear + 0.1 * step * self._motion_rate
+            values.append((self.world.distances(R, t).reshape(psi.shape) - margin[:, None]) / size)
+        if self._bounds is not None:
+            lo, hi = self._bounds
+            values.append(np.minimum(np.min(x - lo, axis=-1), np.min(hi - x, axis=-1)) / size)
+        dom = self.surface.domain
+        for c in self._chart_coords:
+            values.append(np.minimum(u[..., c] - dom.lower[c], dom.upper[c] - u[..., c]) - _CHART_MARGIN)
+        out[good] = np.concatenate(values, axis=1)
+        return out
+
+    def _note_feasible(self, Z: np.ndarray, residuals: np.ndarray, constraints: np.ndarray) -> None:
+        for z, r, c in zip(Z, residuals, constraints):
+            if np.max(np.abs(r)) <= 1e-7 and (c.size == 0 or c.min() >= 0.0):
+                value = self.spline.objective(z)
+                if self.best is None or value < self.best[0]:
+                    self.best = (value, z.copy())
+
+    # -- values ------------------------------------------------------------------------
+    def _roll(self, z: np.ndarray):
+        """The states of z's path at its constraint samples (None if it left the chart)."""
+        return self._ends(np.asarray(z, dtype=float)[None])[0]
 
     def residual(self, z) -> np.ndarray:
         z = np.asarray(z, dtype=float)
         key = ("r", z.tobytes())
         if key not in self._values:
-            dev = self._roll(z)
-            self._values[key] = np.ones(5) if dev is None else self.residual_of(dev)
+            self._values[key] = self._residuals([self._roll(z)])[0]
         return self._values[key]
 
     def constraints(self, z) -> np.ndarray:
@@ -241,52 +305,22 @@ class _Evaluator:
         z = np.asarray(z, dtype=float)
         key = ("c", z.tobytes())
         if key not in self._values:
-            self._values[key] = self._constraints(z)
-            r = self.residual(z)
-            c = self._values[key]
-            if np.max(np.abs(r)) <= 1e-7 and (c.size == 0 or c.min() >= 0.0):
-                value = self.spline.objective(z)
-                if self.best is None or value < self.best[0]:
-                    self.best = (value, z.copy())
+            self._values[key] = self._constraint_rows(z[None], [self._roll(z)])[0]
+            self._note_feasible(z[None], self.residual(z)[None], self._values[key][None])
         return self._values[key]
 
-    def _constraints(self, z: np.ndarray) -> np.ndarray:
-        dev = self._roll(z)
-        if dev is None:
-            return -np.ones(self.constraint_count)
-        ends = dev.segment_ends  # one row per piece, also for pieces of zero length
-        u, x, psi = dev.u[ends], dev.x[ends], dev.psi[ends]
-        size = self.surface.size
-        values = []
-        if self._has_obstacles:
-            R, t = state_to_pose(self.surface, u, x, psi)
-            step = float(z[1]) * size / len(ends)
-            margin = self.keep_clear + 0.1 * step * self._motion_rate
-            values.append((self.world.distances(R, t) - margin) / size)
-        if self._bounds is not None:
-            lo, hi = self._bounds
-            values.append(np.minimum(np.min(x - lo, axis=1), np.min(hi - x, axis=1)) / size)
-        dom = self.surface.domain
-        for c in self._chart_coords:
-            values.append(np.minimum(u[:, c] - dom.lower[c], dom.upper[c] - u[:, c]) - _CHART_MARGIN)
-        return np.concatenate(values) if values else np.zeros(0)
-
-    # -- Jacobians -----------------------------------------------------------------------
-    def _jacobian(self, fun, z, step: float = _SEARCH_STEP) -> np.ndarray:
-        z = np.asarray(z, dtype=float)
-        f0 = fun(z)
-        J = np.empty((f0.size, len(z)))
-        for i in range(len(z)):
-            e = z.copy()
-            e[i] += step
-            J[:, i] = (fun(e) - f0) / step
-        return J
-
+    # -- Jacobians (forward differences, the stencil rolled in one call) ------------------
     def residual_jacobian(self, z) -> np.ndarray:
-        return self._jacobian(self.residual, z)
+        Z = _shifted(np.asarray(z, dtype=float), _SEARCH_STEP)
+        r = self._residuals(self._ends(Z))
+        return (r[1:] - r[0]).T / _SEARCH_STEP
 
     def constraint_jacobian(self, z) -> np.ndarray:
-        return self._jacobian(self.constraints, z)
+        Z = _shifted(np.asarray(z, dtype=float), _SEARCH_STEP)
+        ends = self._ends(Z)
+        c = self._constraint_rows(Z, ends)
+        self._note_feasible(Z, self._residuals(ends), c)
+        return (c[1:] - c[0]).T / _SEARCH_STEP
 
     # -- reaching the equations ----------------------------------------------------------
     def levenberg_marquardt(self, z, iterations: int = 30, stall: int = 8) -> np.ndarray:
@@ -329,21 +363,20 @@ class _Evaluator:
     def polish(self, z, iterations: int = 8) -> np.ndarray | None:
         """Gauss–Newton (minimum-norm) on F(z) = goal at full accuracy; None if it does not
         reach ``_EXACT``."""
-        def exact_residual(z):
-            p = self.spline.pieces(z)
-            self.budget.spend()
-            return self.residual_of(develop(self.surface, self.start.u, self.start.psi, self.start.x, p[:, 0],
-                                            p[:, 1], p[:, 2]))
         z = np.array(z, dtype=float)
-        try:
-            for _ in range(iterations + 1):
-                r = exact_residual(z)
-                if np.max(np.abs(r)) <= _EXACT:
-                    return z
-                J = self._jacobian(exact_residual, z, _POLISH_STEP)
-                z = z - J.T @ np.linalg.solve(J @ J.T, r)
-        except (NumericalFailure, np.linalg.LinAlgError):
-            return None
+        for _ in range(iterations + 1):
+            Z = _shifted(z, _POLISH_STEP)
+            ends = self._develop(Z, DEFAULT_TOLERANCE)
+            if any(e is None for e in ends):
+                return None
+            r = self._residuals(ends)
+            if np.max(np.abs(r[0])) <= _EXACT:
+                return z
+            J = (r[1:] - r[0]).T / _POLISH_STEP
+            try:
+                z = z - J.T @ np.linalg.solve(J @ J.T, r[0])
+            except np.linalg.LinAlgError:
+                return None
         return None
 
 

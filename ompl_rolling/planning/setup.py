@@ -215,12 +215,15 @@ class RollingSetup:
     def _compile_kernels(self) -> None:
         """Run every compiled kernel once, so that loading it from numba's disk cache (or
         compiling it, once per machine) is not charged to a solve's time limit."""
+        from ..geometry.development import develop_ends
         from ..geometry.geodesics import exp_map, log_map
         from ..local.planner import LocalLocalPlanner
         u = np.mean([self.surface.domain.lower, self.surface.domain.upper], axis=0)  # inside any chart
         here = RollingState.of(u, [0.5 * sum(self.world.bounds.x), 0.5 * sum(self.world.bounds.y)], 0.0)
         self.validity.distance_of(here)
         log_map(self.surface, u, exp_map(self.surface, u, 0.3, 0.01 * self.surface.size).end)
+        develop_ends(self.surface, u, 0.0, here.x, np.zeros((1, 1)), np.full((1, 1), 0.01 * self.surface.size),
+                     np.zeros((1, 1)))
         LocalLocalPlanner(self.surface, neighbourhood=0.5 * self.surface.size).plan(
             here, RollingState.of(u, here.x + 0.01 * self.surface.size, 0.01))
         R, t = state_to_pose(self.surface, here.u, here.x, here.psi)

@@ -25,7 +25,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .bodies import ConvexBody
 
@@ -195,6 +194,8 @@ def roll_rigid_body(
         if not (np.isfinite(heading) and np.isfinite(length) and np.isfinite(curvature) and length >= 0.0):
             raise ValueError(f"segments[{k}]: need finite heading, length ≥ 0 and curvature, got {seg!r}")
         segs.append((heading, length, curvature))
+
+    from scipy.integrate import solve_ivp  # here: importing it costs 0.1 s of every start
 
     Rs, ts, ss, seg_idx = [R0], [t0], [0.0], [0]
     R, t, s0 = R0, t0, 0.0
