@@ -520,8 +520,8 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
     """:func:`develop` on a sphere, in closed form (:func:`_sphere_step`): exact to round-off.
 
     Steps are short enough to continue the angles and to stop, like the integrator, where
-    the contact leaves the chart's domain: a step rolls at most 1 / max(1/r, |u2'|, |ψ'|)
-    (about a radian of each, at the rates where it starts), and at most the distance to
+    the contact leaves the chart's domain: a step rolls at most r sin u1 (about a radian of
+    u2 and of ψ, at the rates where it starts), and at most the distance to
     the domain's edge (r times the latitude to go) plus 1e-3 r, so the contact never goes
     more than 1e-3 rad into the pole margin and, near a pole, where the rates change
     fast, u2 turns by less than π/2 in a step."""
@@ -539,7 +539,6 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
     F = np.empty((3, 3))
     R = np.empty((3, 3))
     E = np.empty((3, 3))
-    rate = np.empty(STATE_SIZE)
     y = y0.copy()
     y_new = np.empty(STATE_SIZE)
     samples[0, 0] = 0.0
@@ -555,9 +554,8 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
             if steps >= max_steps:
                 return TOO_MANY_STEPS, y, samples[:n], seg_rows, s_total + sigma
             alpha = headings[seg] + kap * sigma
-            if not _rates(ELLIPSOID, 0, params, y, alpha, D, rate):
-                return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total + sigma
-            h = 1.0 / max(1.0 / rad, abs(rate[U2]), abs(rate[PSI]))  # about a radian of each angle
+            # |u2'| = |sin β| / (r sin u1) and |ψ'| ≤ |cot u1| / r: at most about a radian of each.
+            h = rad * math.sin(y[U1])
             for c in range(2):
                 if not periodic[c]:
                     h = min(h, rad * (min(y[c] - lower[c], upper[c] - y[c]) + 1e-3))
