@@ -273,6 +273,25 @@ def test_batched_distances_equal_the_loop(spheroid):
     np.testing.assert_array_equal(world.distances(R, t), [world.distance(Ri, ti) for Ri, ti in zip(R, t)])
 
 
+def test_a_balls_distances_in_closed_form_agree_with_fcls(sphere):
+    """A ball's distances are closed forms of its centre (all poses at once); the general
+    path (FCL's signed distances, refined by the support-function bound) agrees."""
+    obstacles = [HalfSpace((0, 0.3, 1), 0.45), Box((0.4, 0.0, 0.1), (0.1, 0.3, 0.2), yaw=0.5),
+                 Cylinder((-0.3, 0.1, 0.2), 0.06, 0.2, tilt=0.7, yaw=-1.2)]
+    world = World(sphere, obstacles)
+    general = World(sphere, obstacles)
+    general._ball = False
+    R = random_rotations(300, 11)
+    t = np.random.default_rng(11).uniform([-0.6, -0.4, 0.1], [0.7, 0.5, 0.3], (300, 3))
+    fast = world.distances(R, t)
+    np.testing.assert_array_equal(fast, [world.distance(Ri, ti) for Ri, ti in zip(R, t)])
+    reference = general.distances(R, t)
+    free = reference > 1e-9
+    assert 100 < free.sum() < 300
+    np.testing.assert_allclose(fast[free], reference[free], rtol=0, atol=1e-9)
+    assert np.all(fast[~free] <= 1e-9)
+
+
 def test_no_obstacles(sphere):
     world = World(sphere)
     assert world.distance(I3, [0, 0, 0.1]) == math.inf
@@ -305,9 +324,10 @@ def test_broadphase_never_stale(spheroid):
         assert world.distance(R[i], t[i]) == first[i] == World(spheroid, specs).distance(R[i], t[i])
 
 
-def test_callback_errors_are_raised(sphere, monkeypatch):
-    """python-fcl swallows exceptions raised in broadphase callbacks: the world re-raises them."""
-    world = World(sphere, [Box((0.3, 0, 0.1), (0.1, 0.1, 0.1))])
+def test_callback_errors_are_raised(spheroid, monkeypatch):
+    """python-fcl swallows exceptions raised in broadphase callbacks: the world re-raises them
+    (a ball's distances are closed forms, without FCL: the spheroid's are FCL's)."""
+    world = World(spheroid, [Box((0.3, 0, 0.1), (0.1, 0.1, 0.1))])
 
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
