@@ -450,7 +450,7 @@ def _rest_rotation(params, u1, u2, psi, D, F, R):
 def _angle_difference(a, b):
     """a - b in [-π, π]."""
     d = a - b
-    return d - 2.0 * math.pi * np.round(d / (2.0 * math.pi))
+    return d - 2.0 * math.pi * math.floor(d / (2.0 * math.pi) + 0.5)
 
 
 @njit(cache=True)

@@ -53,16 +53,6 @@ def path_length(pieces) -> float:
     return float(np.sum(p[:, 1]))
 
 
-def subdivide_paths(pieces: np.ndarray, parts: int) -> np.ndarray:
-    """Each piece of m paths (m, n, 3) cut into ``parts`` equal pieces: (m, n × parts, 3), the
-    same paths with more segment ends."""
-    m, n = pieces.shape[:2]
-    fractions = np.arange(parts) / parts
-    headings = pieces[..., 0:1] + pieces[..., 2:3] * pieces[..., 1:2] * fractions
-    return np.stack([headings.reshape(m, n * parts), np.repeat(pieces[..., 1] / parts, parts, axis=1),
-                     np.repeat(pieces[..., 2], parts, axis=1)], axis=-1)
-
-
 def reversed_path(pieces) -> np.ndarray:
     """The same plane path run backwards: pieces in reverse order, each starting at its end
     heading turned by π, with the opposite curvature. Rolling it from the state where the

@@ -42,7 +42,6 @@ from ..errors import InvalidInputError, NumericalFailure
 from ..geometry.development import DEFAULT_TOLERANCE, develop_ends
 from ..geometry.surface import Surface
 from ..kinematics.pose import rotation_angle, state_to_pose
-from ..kinematics.plane_paths import subdivide_paths
 from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_path
 
 #: Integration accuracy while optimizing (the final path is rolled at the default 1e-12).
@@ -152,16 +151,21 @@ class ArcSpline:
 
     def pieces(self, z) -> np.ndarray:
         """(arcs, 3) plane pieces (heading, length, curvature) of z."""
-        return self.pieces_of_rows(np.asarray(z, dtype=float)[None])[0]
+        headings, lengths, curvatures = self.cut_pieces(np.asarray(z, dtype=float)[None])
+        return np.column_stack([headings[0], lengths[0], curvatures[0]])
 
-    def pieces_of_rows(self, Z) -> np.ndarray:
-        """(m, arcs, 3) plane pieces of each row of Z (m, parameters)."""
-        length = np.maximum(Z[:, 1], 0.0) * self.size
-        curvature = Z[:, 2:] / self.size
-        each = length / self.arcs
-        turned = np.cumsum(curvature * each[:, None], axis=1)
-        headings = Z[:, :1] + np.concatenate([np.zeros((len(Z), 1)), turned[:, :-1]], axis=1)
-        return np.stack([headings, np.broadcast_to(each[:, None], headings.shape), curvature], axis=-1)
+    def cut_pieces(self, Z: np.ndarray, parts: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Headings, lengths and curvatures (m, arcs × parts) of the path of each row of Z
+        (m, parameters), every arc cut into ``parts`` equal pieces (the same path, more
+        segment ends)."""
+        m = len(Z)
+        each = np.maximum(Z[:, 1], 0.0) * (self.size / self.arcs)
+        curvatures = Z[:, 2:] / self.size
+        turns = curvatures * each[:, None]
+        starts = Z[:, :1] + (np.cumsum(turns, axis=1) - turns)  # each arc's initial heading
+        headings = starts[:, :, None] + turns[:, :, None] * (np.arange(parts) / parts)
+        lengths = np.repeat(each / parts, self.arcs * parts).reshape(m, -1)
+        return headings.reshape(m, -1), lengths, np.repeat(curvatures, parts, axis=1)
 
     def objective(self, z) -> float:
         return float(z[1]) * (1.0 + _BENDING * float(np.mean(np.square(z[2:]))))
@@ -225,9 +229,8 @@ class _Evaluator:
         """States (pieces + 1, 5) at the start and every constraint sample of each row of Z's
         path (None where it left the chart), rolled in one call; each row is one roll."""
         self.budget.spend(len(Z))
-        pieces = subdivide_paths(self.spline.pieces_of_rows(Z), self.parts)
-        ok, ends = develop_ends(self.surface, self.start.u, self.start.psi, self.start.x, pieces[..., 0],
-                                pieces[..., 1], pieces[..., 2], tolerance=tolerance)
+        ok, ends = develop_ends(self.surface, self.start.u, self.start.psi, self.start.x,
+                                *self.spline.cut_pieces(Z, self.parts), tolerance=tolerance)
         return [e if good else None for good, e in zip(ok, ends)]
 
     def _ends(self, Z: np.ndarray) -> list:
