@@ -252,11 +252,13 @@ class _Evaluator:
         out = np.ones((len(ends), 5))
         good = [i for i, e in enumerate(ends) if e is not None]
         if good:
+            # (Written to round as one state at a time would: the search's path depends on the last bit.)
             Y = np.array([ends[i][-1] for i in good])
-            size = self.surface.size
-            du = self.surface.domain.difference(Y[:, :2], self.goal.u)
-            dpsi = np.remainder(Y[:, 2] - self.goal.psi + math.pi, 2 * math.pi) - math.pi
-            out[good] = np.column_stack([du @ self._metric.T, Y[:, 3:5] - self.goal.x, size * dpsi]) / size
+            size, M, dom = self.surface.size, self._metric, self.surface.domain
+            du = dom.difference(dom.wrap(Y[:, :2]), self.goal.u)
+            dpsi = [math.remainder(psi - self.goal.psi, 2 * math.pi) for psi in Y[:, 2]]
+            out[good] = np.column_stack([M[0, 0] * du[:, 0] + M[0, 1] * du[:, 1], M[1, 0] * du[:, 0] + M[1, 1] * du[:, 1],
+                                         Y[:, 3:5] - self.goal.x, size * np.array(dpsi)]) / size
         return out
 
     def _constraint_rows(self, Z: np.ndarray, ends: list) -> np.ndarray:
