@@ -199,3 +199,29 @@ def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):
     with pytest.raises(DevelopmentFailed, match="left the chart") as failure:
         develop(sphere, [0.3, 0.0], 0.0, [0.0, 0.0], [math.pi], [0.04])
     assert 0.028 <= failure.value.s_reached <= 0.028 + 1e-4
+
+
+@pytest.mark.parametrize("name", ["sphere", "triaxial"])
+def test_many_paths_in_one_call_roll_as_each_alone(name, request):
+    """develop_ends (one call for many paths, as finite-difference Jacobians roll them) gives
+    each path's segment ends bit for bit as develop does; a path that leaves the chart, or has
+    a non-finite or negative value, fails alone."""
+    from ompl_rolling.geometry.development import develop, develop_ends
+
+    surface = request.getfixturevalue(name)
+    u0 = bottom_of(surface)
+    rng = np.random.default_rng(8)
+    H, L, K = rng.uniform(-3, 3, (6, 5)), rng.uniform(0.0, 0.1, (6, 5)), rng.normal(0.0, 8.0, (6, 5))
+    L[1, 2] = 0.0  # a piece of zero length
+    H[2, 0], L[3, 1] = math.nan, -0.01
+    # Along x_o (β = 0, so α = -ψ): the meridian of a principal plane, over a pole of the chart.
+    H[4], L[4], K[4] = -0.4, [3.0, 0, 0, 0, 0], 0.0
+    ok, ends = develop_ends(surface, u0, 0.4, [0.1, 0.2], H, L, K)
+    assert ok.tolist() == [True, True, False, False, False, True]
+    for r in np.flatnonzero(ok):
+        one = develop(surface, u0, 0.4, [0.1, 0.2], H[r], L[r], K[r])
+        rows = np.concatenate([[0], one.segment_ends])
+        np.testing.assert_array_equal(surface.domain.wrap(ends[r][:, :2]), one.u[rows])  # u2 comes unwrapped
+        np.testing.assert_array_equal(ends[r][:, 2], one.psi[rows])
+        np.testing.assert_array_equal(ends[r][:, 3:], one.x[rows])
+    assert np.all(np.isnan(ends[~ok]))

@@ -110,7 +110,7 @@ def test_the_limits_hold_between_samples_too():
 
 def _toppra_profile(grid, Pa, Pb, g, x_max):
     """The same rows solved by the toppra library's TOPP-RA (seidel solver): an oracle."""
-    import toppra
+    toppra = pytest.importorskip("toppra")
     from toppra.constraint import ConstraintType, DiscretizationType, LinearConstraint
     from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 

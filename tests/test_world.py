@@ -102,9 +102,11 @@ def test_ceiling_heights_only_from_horizontal_ceilings(spheroid):
 
 # --------------------------------------------------------------------------- boxes, cylinders
 
-def test_sphere_box_distance_closed_form(sphere):
+@pytest.mark.parametrize("closed_form", [True, False], ids=["ball's closed form", "FCL"])
+def test_sphere_box_distance_closed_form(sphere, closed_form):
     box = Box((0.5, 0.1, 0.1), (0.2, 0.3, 0.2), yaw=0.4)
     world = World(sphere, [box])
+    world._ball = closed_form
     rng = np.random.default_rng(4)
     checked = 0
     for R, c in zip(random_rotations(300, 4), rng.uniform([0.0, -0.4, 0.0], [1.0, 0.6, 0.4], (300, 3))):
@@ -118,12 +120,14 @@ def test_sphere_box_distance_closed_form(sphere):
     assert checked > 100
 
 
-def test_sphere_cylinder_distance_closed_form(sphere):
+@pytest.mark.parametrize("closed_form", [True, False], ids=["ball's closed form", "FCL"])
+def test_sphere_cylinder_distance_closed_form(sphere, closed_form):
     cyls = [Cylinder((0.4, 0.0, 0.15), 0.05, 0.3), Cylinder((0.0, 0.4, 0.2), 0.04, 0.25, axis=(1, 1, 0.5)),
             Cylinder((-0.3, 0.0, 0.2), 0.06, 0.2, tilt=0.7, yaw=-1.2)]
     rng = np.random.default_rng(5)
     for cyl in cyls:
         world = World(sphere, [cyl])
+        world._ball = closed_form
         for c in rng.uniform([-0.6, -0.3, 0.0], [0.6, 0.7, 0.4], (100, 3)):
             expected = cylinder_distance(c, cyl) - 0.1
             d = world.distance(I3, c)
@@ -290,6 +294,18 @@ def test_a_balls_distances_in_closed_form_agree_with_fcls(sphere):
     assert 100 < free.sum() < 300
     np.testing.assert_allclose(fast[free], reference[free], rtol=0, atol=1e-9)
     assert np.all(fast[~free] <= 1e-9)
+    # Each obstacle's distance, as the general path gives it (FCL's depths inside are estimates).
+    for Ri, ti in zip(R[:60], t[:60]):
+        each, each_reference = world.obstacle_distances(Ri, ti), general.obstacle_distances(Ri, ti)
+        apart = each_reference > 1e-9
+        np.testing.assert_allclose(each[apart], each_reference[apart], rtol=0, atol=1e-9)
+        assert np.all(each[~apart] <= 1e-9)
+    # Penetration depths: the centre's depth below the nearest face, plus the radius.
+    box, cylinder = obstacles[1], obstacles[2]
+    inside = np.array([box.center, cylinder.center, box.center + box.rotation @ [0.0, 0.12, 0.0]])
+    np.testing.assert_allclose(world.obstacle_distances(I3, inside[0])[1], -0.05 - 0.1, atol=1e-12)
+    np.testing.assert_allclose(world.obstacle_distances(I3, inside[1])[2], -0.06 - 0.1, atol=1e-12)
+    np.testing.assert_allclose(world.obstacle_distances(I3, inside[2])[1], -0.03 - 0.1, atol=1e-12)
 
 
 def test_no_obstacles(sphere):

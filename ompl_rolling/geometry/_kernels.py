@@ -413,7 +413,8 @@ def develop_ends(kind, chart, params, lower, upper, periodic, y0, headings, leng
                  h_init, max_steps):
     """:func:`develop` of m plane paths of n pieces each (rows of the (m, n) arrays), all from
     y0: ``(status (m,), ends (m, n + 1, 5))``, ends holding the start and every segment end
-    (NaN where that path failed). One call for many rolls, as a finite-difference Jacobian needs."""
+    (NaN where that path failed). One call for many rolls, as a finite-difference Jacobian needs.
+    (``rtol``, ``atol``, ``h_init`` are the integrator's: a sphere, in closed form, needs none.)"""
     m, n = headings.shape
     status = np.empty(m, dtype=np.int64)
     ends = np.full((m, n + 1, STATE_SIZE), np.nan)
@@ -459,7 +460,7 @@ def _sinc(z):
 
 
 @njit(cache=True)
-def _sphere_step(params, y, alpha, kap, h, D, F, R, E, y_new):
+def _sphere_step(params, y, alpha, kap, h, D, F, R, E, Rh, y_new):
     """Exact roll of a sphere for arc length h along a plane arc (heading α at its start,
     curvature κ), without slip or spin.
 
@@ -491,21 +492,21 @@ def _sphere_step(params, y, alpha, kap, h, D, F, R, E, y_new):
     E[1, 2] = -a * w0 + b * w1 * w2
     E[2, 1] = a * w0 + b * w1 * w2
     cz, sz = math.cos(kap * h), math.sin(kap * h)
-    # R(h) = R_z E R(0), written over F (no longer needed).
+    # R(h) = R_z E R(0).
     for col in range(3):
         e0 = E[0, 0] * R[0, col] + E[0, 1] * R[1, col] + E[0, 2] * R[2, col]
         e1 = E[1, 0] * R[0, col] + E[1, 1] * R[1, col] + E[1, 2] * R[2, col]
-        F[0, col] = cz * e0 - sz * e1
-        F[1, col] = sz * e0 + cz * e1
-        F[2, col] = E[2, 0] * R[0, col] + E[2, 1] * R[1, col] + E[2, 2] * R[2, col]
+        Rh[0, col] = cz * e0 - sz * e1
+        Rh[1, col] = sz * e0 + cz * e1
+        Rh[2, col] = E[2, 0] * R[0, col] + E[2, 1] * R[1, col] + E[2, 2] * R[2, col]
     # The contact on the body, -r R(h)ᵀ e3, in the chart (axes i, j, k).
-    pi_, pj, pk = -F[2, i], -F[2, j], -F[2, k]
+    pi_, pj, pk = -Rh[2, i], -Rh[2, j], -Rh[2, k]
     y_new[U1] = math.atan2(math.hypot(pj, pk), pi_)
     y_new[U2] = y[U2] + _angle_difference(math.atan2(pk, pj), y[U2])
     ellipsoid_derivs(params, y_new[U1], y_new[U2], D)
     norm = math.sqrt(_dot(D, 1, 1))
-    cx = (F[0, 0] * D[1, 0] + F[0, 1] * D[1, 1] + F[0, 2] * D[1, 2]) / norm
-    cy = (F[1, 0] * D[1, 0] + F[1, 1] * D[1, 1] + F[1, 2] * D[1, 2]) / norm
+    cx = (Rh[0, 0] * D[1, 0] + Rh[0, 1] * D[1, 1] + Rh[0, 2] * D[1, 2]) / norm
+    cy = (Rh[1, 0] * D[1, 0] + Rh[1, 1] * D[1, 1] + Rh[1, 2] * D[1, 2]) / norm
     y_new[PSI] = y[PSI] + _angle_difference(math.atan2(-cy, cx), y[PSI])
     # The plane contact moves along the arc's chord.
     chord = h * _sinc(0.5 * kap * h)
@@ -539,6 +540,7 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
     F = np.empty((3, 3))
     R = np.empty((3, 3))
     E = np.empty((3, 3))
+    Rh = np.empty((3, 3))
     y = y0.copy()
     y_new = np.empty(STATE_SIZE)
     samples[0, 0] = 0.0
@@ -563,7 +565,7 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
             last = sigma + h >= length * (1.0 - 1e-14)
             if last:
                 h = length - sigma
-            _sphere_step(params, y, alpha, kap, h, D, F, R, E, y_new)
+            _sphere_step(params, y, alpha, kap, h, D, F, R, E, Rh, y_new)
             for c in range(STATE_SIZE):
                 y[c] = y_new[c]
             sigma = length if last else sigma + h
@@ -577,7 +579,7 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
                 samples[n, 1:] = y
                 n += 1
             for c in range(2):
-                if not periodic[c] and (y[c] <= lower[c] or y[c] >= upper[c]):
+                if not periodic[c] and not (lower[c] < y[c] < upper[c]):  # (NaN too)
                     return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
         s_total += length
         seg_rows[seg] = n - 1

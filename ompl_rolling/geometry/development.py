@@ -21,7 +21,8 @@ from .surface import Surface
 
 #: Default relative accuracy of the integration. Chart coordinates, ψ and plane
 #: positions come out within about this much times the path length over the object
-#: size (measured against closed forms in the tests: 1e-10 at length ≈ size).
+#: size (measured in the tests against closed forms, 1e-10 at length ≈ size; a sphere,
+#: which rolls in closed form, is measured against the integrator on a near-sphere).
 DEFAULT_TOLERANCE = 1e-12
 
 #: Upper bound on integration steps per call, so a singular chart cannot hang a caller.
@@ -153,15 +154,20 @@ def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curva
     Returns ``(ok (m,), ends (m, n + 1, 5))``: whether each path was rolled to its end, and
     its state (u1, u2, ψ, x1, x2) at the start and at every segment end (periodic chart
     coordinates not wrapped; NaN for a path that failed). For callers that roll many
-    variations of one path (a finite-difference Jacobian): the inputs are not checked
-    beyond their shapes.
+    variations of one path (a finite-difference Jacobian): a path with a non-finite or
+    negative value fails (not ok) rather than raising, and the start is not checked.
     """
     headings, lengths, curvatures = (np.ascontiguousarray(a, dtype=float) for a in (headings, lengths, curvatures))
     if not (headings.ndim == 2 and headings.shape == lengths.shape == curvatures.shape):
         raise InvalidInputError("segments", (headings.shape, lengths.shape, curvatures.shape),
                                 "headings, lengths and curvatures must be 2-D of equal shape")
+    bad = ~(np.isfinite(headings) & np.isfinite(curvatures) & (lengths >= 0) & np.isfinite(lengths)).all(axis=1)
+    if bad.any():
+        headings, lengths, curvatures = (np.where(bad[:, None], 0.0, a) for a in (headings, lengths, curvatures))
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]], dtype=float)
     status, ends = _kernels.develop_ends(*surface._kernel_args, *surface.domain.kernel_arrays, y0, headings, lengths,
                                          curvatures, tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
                                          MAX_STEPS)
-    return status == _kernels.OK, ends
+    ok = (status == _kernels.OK) & ~bad
+    ends[bad] = np.nan
+    return ok, ends

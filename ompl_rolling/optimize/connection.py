@@ -370,16 +370,18 @@ class _Evaluator:
         reach ``_EXACT``."""
         z = np.array(z, dtype=float)
         for _ in range(iterations + 1):
-            Z = _shifted(z, _POLISH_STEP)
-            ends = self._develop(Z, DEFAULT_TOLERANCE)
-            if any(e is None for e in ends):
+            [end] = self._develop(z[None], DEFAULT_TOLERANCE)
+            if end is None:
                 return None
-            r = self._residuals(ends)
-            if np.max(np.abs(r[0])) <= _EXACT:
+            r0 = self._residuals([end])[0]
+            if np.max(np.abs(r0)) <= _EXACT:
                 return z
-            J = (r[1:] - r[0]).T / _POLISH_STEP
+            shifted = self._develop(_shifted(z, _POLISH_STEP)[1:], DEFAULT_TOLERANCE)
+            if any(e is None for e in shifted):
+                return None
+            J = (self._residuals(shifted) - r0).T / _POLISH_STEP
             try:
-                z = z - J.T @ np.linalg.solve(J @ J.T, r[0])
+                z = z - J.T @ np.linalg.solve(J @ J.T, r0)
             except np.linalg.LinAlgError:
                 return None
         return None

@@ -180,8 +180,8 @@ class World:
         # A ball's distances are closed forms of its centre, for many poses at once.
         axes = self._body.axes
         self._ball = (self._body.kind == ELLIPSOID and axes[0] == axes[1] == axes[2] and not self._meshes)
-        self._ball_boxes = [e.params for e in self._entries if e.kind == "box"]
-        self._ball_cylinders = [e.params for e in self._entries if e.kind == "cylinder"]
+        self._ball_boxes = [(k, e.params) for k, e in enumerate(self._entries) if e.kind == "box"]
+        self._ball_cylinders = [(k, e.params) for k, e in enumerate(self._entries) if e.kind == "cylinder"]
         # Two broadphases: collision tests see every FCL object; distances see boxes and
         # cylinders only. FCL's ellipsoid–mesh distance is slow (0.3 ms for 1280
         # triangles) and only a distance call tells a callback which obstacle it got,
@@ -362,34 +362,41 @@ class World:
         return np.array([self.distance(R[i], t[i]) for i in range(R.shape[0])])
 
     def _ball_distances(self, centres: np.ndarray) -> np.ndarray:
-        """Signed distances (N,) of a ball (the body, centred on its origin) at centres (N, 3)
-        to the obstacles (half-spaces, boxes, cylinders): each the distance of the centre to
-        the obstacle (minus its depth inside) less the radius. Exact; +inf without obstacles."""
+        """:meth:`distance` of a ball (the body, centred on its origin) at centres (N, 3):
+        the least of :meth:`_ball_obstacle_distances`; +inf without obstacles."""
         self.checks += len(centres)
+        return np.min(self._ball_obstacle_distances(centres), axis=1, initial=np.inf)
+
+    def _ball_obstacle_distances(self, centres: np.ndarray) -> np.ndarray:
+        """Signed distances (N, n_obstacles) of a ball at centres (N, 3) to each obstacle (a
+        half-space, box or cylinder; the ball has no mesh obstacles): the centre's distance
+        to it (minus its depth inside) less the radius. Exact, to rounding."""
         radius = float(self._body.axes[0])
-        best = np.full(len(centres), np.inf)
+        out = np.empty((len(centres), len(self._entries)))
         # (Products summed elementwise, not by matrix products: one pose or many, the same bits.)
         if self._hs_offsets.size:  # the obstacle is n·x ≥ offset
             heights = np.sum(centres[:, None, :] * self._hs_normals[None], axis=2)
-            best = np.minimum(best, np.min(self._hs_offsets - heights, axis=1) - radius)
-        for params in self._ball_boxes:  # centre (3), rotation (3, 3) box to world, half sizes (3)
+            out[:, self._hs_index] = self._hs_offsets - heights - radius
+        for k, params in self._ball_boxes:  # centre (3), rotation (3, 3) box to world, half sizes (3)
             local = np.sum((centres - params[:3])[:, :, None] * params[3:12].reshape(1, 3, 3), axis=1)
             q = np.abs(local) - params[12:15]
             outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-            best = np.minimum(best, np.where(outside > 0.0, outside, np.max(q, axis=1)) - radius)
-        for params in self._ball_cylinders:  # centre (3), unit axis (3), radius, half height
+            out[:, k] = np.where(outside > 0.0, outside, np.max(q, axis=1)) - radius
+        for k, params in self._ball_cylinders:  # centre (3), unit axis (3), radius, half height
             rel = centres - params[:3]
             along = np.sum(rel * params[3:6], axis=1)
             across = np.linalg.norm(rel - along[:, None] * params[3:6], axis=1)
             dr, dz = across - params[6], np.abs(along) - params[7]
             outside = np.hypot(np.maximum(dr, 0.0), np.maximum(dz, 0.0))
-            best = np.minimum(best, np.where(outside > 0.0, outside, np.maximum(dr, dz)) - radius)
-        return best
+            out[:, k] = np.where(outside > 0.0, outside, np.maximum(dr, dz)) - radius
+        return out
 
     def obstacle_distances(self, R, t) -> np.ndarray:
         """Distance bound to each obstacle separately (m), (n_obstacles,); no broadphase."""
         R, t = self._pose(R, t)
         self.checks += 1
+        if self._ball:
+            return self._ball_obstacle_distances(t[None])[0]
         out = np.empty(len(self._entries))
         kb = self._kernel_body()
         self._set_body(R, t)
