@@ -27,6 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 
 def kernel_modules() -> list:
     """The modules whose numba kernels are cached."""
@@ -70,18 +72,71 @@ def is_warm() -> bool:
     return _stamp().is_file()
 
 
+def _rock(folder) -> Path:
+    """A mesh obstacle's file (an icosphere) in ``folder``."""
+    import trimesh
+    path = Path(folder) / "rock.stl"
+    trimesh.creation.icosphere(subdivisions=1, radius=0.1).export(path)
+    return path
+
+
+def _compile_geometry_kernels() -> None:
+    """Compile the surface kernels (development, geodesics, forms) for a ball and an ellipsoid."""
+    from .geometry.development import develop, develop_ends
+    from .geometry.geodesics import exp_map, log_map
+    from .geometry.surface import Ellipsoid, Sphere
+    for surface in (Sphere(0.1), Ellipsoid((0.15, 0.12, 0.1))):
+        u = surface.support_chart([0.0, 0.0, -1.0])
+        surface.forms(u)
+        surface.derivatives(u)
+        for max_step in (None, 0.005):
+            develop(surface, u, 0.0, [0.0, 0.0], [0.0, 1.0], [0.01, 0.01], [0.0, 2.0], max_step=max_step)
+        develop_ends(surface, u, 0.0, [0.0, 0.0], np.zeros((2, 2)), np.full((2, 2), 0.01), np.zeros((2, 2)))
+        log_map(surface, u, exp_map(surface, u, 0.3, 0.01).end)
+
+
+def _compile_world_kernels() -> None:
+    """Compile the obstacle-distance and timing kernels, from poses alone (no surface kernel:
+    this runs beside :func:`_compile_geometry_kernels`, in another process)."""
+    from .geometry.surface import Ellipsoid, Sphere
+    from .kinematics.timing import DEFAULT_EXECUTION_LIMITS, time_samples
+    from .rotations import rotation_exp
+    from .world import Box, Cylinder, HalfSpace, Mesh, World
+
+    with tempfile.TemporaryDirectory() as folder:
+        obstacles = [HalfSpace((0, 0, 1), 0.6), Box((0.0, 0.8, 0.1), (0.3, 0.2, 0.2)),
+                     Cylinder((0.0, -0.8, 0.1), 0.1, 0.2), Mesh(_rock(folder), position=(0.8, 0.8, 0.1))]
+        for surface in (Sphere(0.1), Ellipsoid((0.15, 0.12, 0.1))):
+            world = World(surface, obstacles)
+            R = rotation_exp(np.outer(np.linspace(0.0, 1.0, 8), [0.0, 1.0, 0.0]))
+            t = np.column_stack([np.linspace(0.0, 0.1, 8), np.zeros(8), np.full(8, 0.1)])
+            world.certify(R, t, clearance=0.01)
+            world.in_collision(R[0], t[0])
+            world.clearance_and_room(R[0], t[0])
+    s = np.linspace(0.0, 0.1, 8)
+    time_samples(s, rotation_exp(np.outer(s / 0.1, [0.0, 1.0, 0.0])), [[0.0, 0.1, 0.0]], DEFAULT_EXECUTION_LIMITS)
+
+
 def warm() -> float:
     """Compile (or load) every kernel a plan of a built-in object needs; returns the seconds
-    it took. Plans a short motion of a ball and of a triaxial ellipsoid among one obstacle
-    of each kind, times and verifies it."""
-    import trimesh
+    it took. The surface kernels are compiled here while another process compiles the
+    obstacle and timing kernels (on two cores, about a quarter less time); then a short
+    motion of a ball and of a triaxial ellipsoid among one obstacle of each kind is planned,
+    timed and verified, which loads them all (and compiles anything they missed)."""
+    import subprocess
 
     from .planning import RollingSetup
     from .task import parse_task
 
     began = time.perf_counter()
+    beside = subprocess.Popen([sys.executable, "-c", "from ompl_rolling.kernel_cache import _compile_world_kernels; "
+                               "_compile_world_kernels()"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        _compile_geometry_kernels()
+    finally:
+        beside.wait()  # whatever it did not compile, the plans below do
     with tempfile.TemporaryDirectory() as folder:
-        trimesh.creation.icosphere(subdivisions=1, radius=0.1).export(Path(folder) / "rock.stl")
+        _rock(folder)
         for shape in ({"shape": "sphere", "radius": 0.1}, {"shape": "ellipsoid", "semi_axes": [0.15, 0.12, 0.1]}):
             task = parse_task({
                 "object": shape,
