@@ -106,11 +106,14 @@ def _compile_world_kernels() -> None:
     with tempfile.TemporaryDirectory() as folder:
         obstacles = [HalfSpace((0, 0, 1), 0.6), Box((0.0, 0.8, 0.1), (0.3, 0.2, 0.2)),
                      Cylinder((0.0, -0.8, 0.1), 0.1, 0.2), Mesh(_rock(folder), position=(0.8, 0.8, 0.1))]
-        for surface in (Sphere(0.1), Ellipsoid((0.15, 0.12, 0.1))):
-            world = World(surface, obstacles)
-            R = rotation_exp(np.outer(np.linspace(0.0, 1.0, 8), [0.0, 1.0, 0.0]))
-            t = np.column_stack([np.linspace(0.0, 0.1, 8), np.zeros(8), np.full(8, 0.1)])
+        R = rotation_exp(np.outer(np.linspace(0.0, 1.0, 8), [0.0, 1.0, 0.0]))
+        t = np.column_stack([np.linspace(0.0, 0.1, 8), np.zeros(8), np.full(8, 0.1)])
+        # (A ball among meshes takes the general path; without them, its closed forms.)
+        for surface, among in ((Sphere(0.1), obstacles), (Sphere(0.1), obstacles[:3]),
+                               (Ellipsoid((0.15, 0.12, 0.1)), obstacles)):
+            world = World(surface, among)
             world.certify(R, t, clearance=0.01)
+            world.distances(R, t)
             world.in_collision(R[0], t[0])
             world.clearance_and_room(R[0], t[0])
     s = np.linspace(0.0, 0.1, 8)

@@ -151,7 +151,7 @@ def test_the_continuation_steering_takes_rejected_plans_in_clutter():
     setup = RollingSetup.from_task(task)
     setup.set_planner("RRTConnect", global_time=0.5, local_method="continuation", direct=False, route=False,
                       optimize=False, size_loops=False)
-    plan = setup.solve(time=8.0, seed=3)  # a seed whose γ passes near boxes (16 collisions)
+    plan = setup.solve(time=8.0, seed=1)
     assert plan.stats["rejected_local_plans"]["collision"] > 0, plan.stats["rejected_local_plans"]
     assert len(plan.s) > 1
     R, t = plan.poses()

@@ -49,8 +49,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..geometry.surface import Surface
-from .distance_bounds import (BOX, CYLINDER, ELLIPSOID, body_model, convex_lower_bound, halfspace_min, inside_mesh,
-                              mesh_lower_bound)
+from .distance_bounds import (BOX, CYLINDER, ELLIPSOID, ball_distances, body_model, convex_lower_bound,
+                              halfspace_min, inside_mesh, mesh_lower_bound)
 from .obstacles import Box, Cylinder, HalfSpace, Mesh, real, vector
 
 __all__ = ["Certification", "PlaneBounds", "World"]
@@ -180,8 +180,16 @@ class World:
         # A ball's distances are closed forms of its centre, for many poses at once.
         axes = self._body.axes
         self._ball = (self._body.kind == ELLIPSOID and axes[0] == axes[1] == axes[2] and not self._meshes)
-        self._ball_boxes = [(k, e.params) for k, e in enumerate(self._entries) if e.kind == "box"]
-        self._ball_cylinders = [(k, e.params) for k, e in enumerate(self._entries) if e.kind == "cylinder"]
+        boxes = [(k, e.params) for k, e in enumerate(self._entries) if e.kind == "box"]
+        cylinders = [(k, e.params) for k, e in enumerate(self._entries) if e.kind == "cylinder"]
+        box_params = np.array([p for _, p in boxes]).reshape(-1, 15)
+        cylinder_params = np.array([p for _, p in cylinders]).reshape(-1, 8)
+        contiguous = np.ascontiguousarray
+        self._ball_boxes = (np.array([k for k, _ in boxes], dtype=np.int64), contiguous(box_params[:, :3]),
+                            contiguous(box_params[:, 3:12].reshape(-1, 3, 3)), contiguous(box_params[:, 12:15]))
+        self._ball_cylinders = (np.array([k for k, _ in cylinders], dtype=np.int64), contiguous(cylinder_params[:, :3]),
+                                contiguous(cylinder_params[:, 3:6]), contiguous(cylinder_params[:, 6]),
+                                contiguous(cylinder_params[:, 7]))
         # Two broadphases: collision tests see every FCL object; distances see boxes and
         # cylinders only. FCL's ellipsoid–mesh distance is slow (0.3 ms for 1280
         # triangles) and only a distance call tells a callback which obstacle it got,
@@ -370,26 +378,10 @@ class World:
     def _ball_obstacle_distances(self, centres: np.ndarray) -> np.ndarray:
         """Signed distances (N, n_obstacles) of a ball at centres (N, 3) to each obstacle (a
         half-space, box or cylinder; the ball has no mesh obstacles): the centre's distance
-        to it (minus its depth inside) less the radius. Exact, to rounding."""
-        radius = float(self._body.axes[0])
-        out = np.empty((len(centres), len(self._entries)))
-        # (Products summed elementwise, not by matrix products: one pose or many, the same bits.)
-        if self._hs_offsets.size:  # the obstacle is n·x ≥ offset
-            heights = np.sum(centres[:, None, :] * self._hs_normals[None], axis=2)
-            out[:, self._hs_index] = self._hs_offsets - heights - radius
-        for k, params in self._ball_boxes:  # centre (3), rotation (3, 3) box to world, half sizes (3)
-            local = np.sum((centres - params[:3])[:, :, None] * params[3:12].reshape(1, 3, 3), axis=1)
-            q = np.abs(local) - params[12:15]
-            outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-            out[:, k] = np.where(outside > 0.0, outside, np.max(q, axis=1)) - radius
-        for k, params in self._ball_cylinders:  # centre (3), unit axis (3), radius, half height
-            rel = centres - params[:3]
-            along = np.sum(rel * params[3:6], axis=1)
-            across = np.linalg.norm(rel - along[:, None] * params[3:6], axis=1)
-            dr, dz = across - params[6], np.abs(along) - params[7]
-            outside = np.hypot(np.maximum(dr, 0.0), np.maximum(dz, 0.0))
-            out[:, k] = np.where(outside > 0.0, outside, np.maximum(dr, dz)) - radius
-        return out
+        to it (minus its depth inside) less the radius (:func:`.distance_bounds.ball_distances`)."""
+        return ball_distances(float(self._body.axes[0]), np.ascontiguousarray(centres, dtype=float),
+                              len(self._entries), self._hs_index, self._hs_normals, self._hs_offsets,
+                              *self._ball_boxes, *self._ball_cylinders)
 
     def obstacle_distances(self, R, t) -> np.ndarray:
         """Distance bound to each obstacle separately (m), (n_obstacles,); no broadphase."""

@@ -81,6 +81,47 @@ def halfspace_min(kind, axes, hull, delta, R, t, normals, offsets):
 
 
 @njit(cache=True)
+def ball_distances(radius, centres, count, hs_index, hs_normals, hs_offsets, box_index, box_centres, box_rotations,
+                   box_halves, cyl_index, cyl_centres, cyl_axes, cyl_radii, cyl_halves):
+    """Signed distances (N, count) of a ball of ``radius`` at centres (N, 3) to half-spaces
+    (``n·p ≥ offset``, unit n), boxes (centre, rotation box to world, half sizes) and
+    cylinders (centre, unit axis, radius, half height), each written to its obstacle's column
+    (``*_index``): the centre's distance to the obstacle, or minus its depth inside, less the
+    radius. Exact, to rounding."""
+    out = np.full((centres.shape[0], count), np.inf)
+    q = np.empty(3)
+    for n in range(centres.shape[0]):
+        c = centres[n]
+        for k in range(hs_index.shape[0]):
+            height = hs_normals[k, 0] * c[0] + hs_normals[k, 1] * c[1] + hs_normals[k, 2] * c[2]
+            out[n, hs_index[k]] = hs_offsets[k] - height - radius
+        for k in range(box_index.shape[0]):
+            outside, inside = 0.0, -np.inf
+            for j in range(3):
+                local = 0.0
+                for i in range(3):
+                    local += (c[i] - box_centres[k, i]) * box_rotations[k, i, j]
+                q[j] = abs(local) - box_halves[k, j]
+                outside += max(q[j], 0.0) ** 2
+                inside = max(inside, q[j])
+            out[n, box_index[k]] = (math.sqrt(outside) if outside > 0.0 else inside) - radius
+        for k in range(cyl_index.shape[0]):
+            along = 0.0
+            for i in range(3):
+                along += (c[i] - cyl_centres[k, i]) * cyl_axes[k, i]
+            across = 0.0
+            for i in range(3):
+                across += (c[i] - cyl_centres[k, i] - along * cyl_axes[k, i]) ** 2
+            dr = math.sqrt(across) - cyl_radii[k]
+            dz = abs(along) - cyl_halves[k]
+            if dr > 0.0 or dz > 0.0:
+                out[n, cyl_index[k]] = math.hypot(max(dr, 0.0), max(dz, 0.0)) - radius
+            else:
+                out[n, cyl_index[k]] = max(dr, dz) - radius
+    return out
+
+
+@njit(cache=True)
 def _unit(v):
     norm = math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
     out = np.empty(3)
