@@ -11,8 +11,10 @@ $(STAMP): pyproject.toml
 	$(VENV)/bin/ompl-rolling info --warm  # compiles the numba kernels once (cached on disk)
 	touch $(STAMP)
 
+# Two workers; an idle one takes tests queued for the other (worksteal): the slowest tests no
+# longer end the run on one core (4 min 04 s instead of 4 min 44 s here).
 test: $(STAMP)
-	$(PY) -m pytest -q -m "not slow" -n 2
+	$(PY) -m pytest -q -m "not slow" -n 2 --dist worksteal
 
 # The paper's corridor: plan, verify, write out/corridor/trajectory.json, corridor.png and corridor.gif.
 demo: $(STAMP)
