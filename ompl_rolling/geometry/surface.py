@@ -254,16 +254,31 @@ class Ellipsoid(Surface):
         if not 0 < pole_margin < 0.5:
             raise InvalidInputError("pole_margin", pole_margin, "expected 0 < pole_margin < 0.5 rad")
         self.semi_axes = tuple(float(a) for a in axes)
-        self.polar_axis = int(np.argmax(axes))
-        i = self.polar_axis
-        j, k = (i + 1) % 3, (i + 2) % 3
-        self._kernel_args = (_kernels.ELLIPSOID, 0, np.array([axes[i], axes[j], axes[k], float(i)]))
+        self._set_polar_axis(int(np.argmax(axes)))
         self.size = float(axes.max())
         self.max_curvature = float(axes.max() / axes.min() ** 2)  # at the ends of the longest axis
         self.domain = ChartDomain((pole_margin, -math.pi), (math.pi - pole_margin, math.pi), (False, True))
 
+    def _set_polar_axis(self, i: int) -> None:
+        self.polar_axis = i
+        j, k = (i + 1) % 3, (i + 2) % 3
+        a = self.semi_axes
+        self._kernel_args = (_kernels.ELLIPSOID, 0, np.array([a[i], a[j], a[k], float(i)]))
+
+    def with_poles_on(self, axis: int) -> "Ellipsoid":
+        """The same ellipsoid in the latitude/longitude chart whose poles are the ends of body
+        axis ``axis`` (0, 1 or 2): another chart of the same surface, regular at this one's
+        poles (:func:`ompl_rolling.geometry.atlas.transition` carries a state across). Tasks,
+        trajectory files and the planner know the default chart only, for now."""
+        if axis not in (0, 1, 2):
+            raise InvalidInputError("axis", axis, "expected a body axis: 0, 1 or 2")
+        chart = Ellipsoid(self.semi_axes, pole_margin=self.domain.lower[0])
+        chart._set_polar_axis(axis)
+        return chart
+
     def __repr__(self) -> str:
-        return f"Ellipsoid(semi_axes={self.semi_axes})"
+        poles = "" if self.polar_axis == int(np.argmax(self.semi_axes)) else f", poles on axis {self.polar_axis}"
+        return f"Ellipsoid(semi_axes={self.semi_axes}{poles})"
 
     def support_chart(self, normal, u_guess=None) -> np.ndarray:
         # Closed form: the support point is D n / sqrt(nᵀ D n), D = diag(a², b², c²).
