@@ -71,3 +71,38 @@ def test_a_pole_of_one_chart_is_regular_in_the_other(spheroid):
     np.testing.assert_allclose(on_z.chart_coordinates(rim)[:, 0], math.pi / 2, atol=1e-15)
     with pytest.raises(InvalidInputError, match="axis"):
         spheroid.with_poles_on(3)
+
+
+def ellipsoid_chart(axes, polar: int):
+    """A user's latitude/longitude chart of an ellipsoid with poles on body axis ``polar``."""
+    a = axes
+    j, k = (polar + 1) % 3, (polar + 2) % 3
+
+    def chart(u1, u2):
+        p = [0.0, 0.0, 0.0]
+        p[polar] = a[polar] * math.cos(u1)
+        p[j] = a[j] * math.sin(u1) * math.cos(u2)
+        p[k] = a[k] * math.sin(u1) * math.sin(u2)
+        return (p[0], p[1], p[2])
+
+    from ompl_rolling.geometry.surface import ChartDomain, ParametricSurface
+    return ParametricSurface(chart, ChartDomain((0.02, -math.pi), (math.pi - 0.02, math.pi), (False, True)),
+                             name=f"poles on {polar}")
+
+
+def test_a_users_charts_of_one_surface_agree_and_carry_a_state_across():
+    """Two parametric charts of one ellipsoid (poles on z, poles on x) agree where they overlap;
+    a third of a slightly other ellipsoid does not; a state carried between the two has one pose."""
+    from ompl_rolling.geometry.atlas import chart_disagreement
+
+    on_z, on_x = ellipsoid_chart((0.12, 0.10, 0.08), 2), ellipsoid_chart((0.12, 0.10, 0.08), 0)
+    other = ellipsoid_chart((0.12, 0.10, 0.085), 0)
+    assert chart_disagreement(on_z, on_x, samples=12) < 1e-9
+    assert chart_disagreement(on_x, on_z, samples=12) < 1e-9
+    assert chart_disagreement(on_z, other, samples=12) > 1e-3
+    u = np.array([[1.2, 0.4], [2.0, -2.5], [0.7, 2.9]])
+    u2, psi2 = transition(on_z, on_x, u, [0.3, -1.0, 2.0])
+    R, t = state_to_pose(on_z, u, np.zeros((3, 2)), [0.3, -1.0, 2.0])
+    R2, t2 = state_to_pose(on_x, u2, np.zeros((3, 2)), psi2)
+    assert np.max(rotation_angle(R, R2)) < 1e-9
+    np.testing.assert_allclose(t2, t, atol=1e-10)

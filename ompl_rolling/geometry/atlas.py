@@ -17,17 +17,41 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ChartDomainError, NumericalFailure
 from .surface import Surface
 
 
 def transition(source: Surface, target: Surface, u, psi) -> tuple[np.ndarray, np.ndarray]:
     """The state(s) ``(u, ψ)`` of chart ``source`` in chart ``target`` of the same surface:
-    ``(u', ψ')``, u (..., 2), ψ (...). ``target`` must invert its chart
-    (``chart_coordinates``, as the ellipsoid's charts do); raises
-    :class:`~ompl_rolling.errors.ChartDomainError` where the contact is outside its domain."""
+    ``(u', ψ')``, u (..., 2), ψ (...). On a strictly convex surface the point is the one
+    with the same outward normal, so ``u'`` is the target's support point of it (closed form
+    on an ellipsoid, Newton's method on a parametric chart); raises
+    :class:`~ompl_rolling.errors.ChartDomainError` where it is outside the target's domain."""
     u = np.asarray(u, dtype=float)
-    u_target = target.chart_coordinates(source.point(u))
-    frame, frame_target = source.frame(u), target.frame(u_target)
+    frame = source.frame(u)
+    u_target = target.support_chart(frame[..., :, 2])
+    frame_target = target.frame(u_target)
     x_new = frame_target[..., :, 0]
     delta = np.arctan2(np.sum(frame[..., :, 1] * x_new, axis=-1), np.sum(frame[..., :, 0] * x_new, axis=-1))
     return u_target, np.asarray(psi, dtype=float) + delta
+
+
+def chart_disagreement(source: Surface, target: Surface, samples: int = 24) -> float:
+    """How far (m) two charts meant for one surface are apart where they overlap: the largest
+    distance, over a ``samples`` × ``samples`` grid of ``source``'s domain, between a point of
+    ``source`` and the point of ``target`` with the same outward normal (those whose normal
+    ``target`` has inside its domain). Zero, to the charts' accuracy, for charts of one surface."""
+    lo, hi = np.array(source.domain.lower), np.array(source.domain.upper)
+    margin = np.where(source.domain.periodic, 0.0, 0.5 / samples) * (hi - lo)
+    axes = [np.linspace(lo[c] + margin[c], hi[c] - margin[c], samples, endpoint=not source.domain.periodic[c])
+            for c in range(2)]
+    u = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    forms = source.forms(u)
+    worst = 0.0
+    for point, normal in zip(forms.point, forms.frame[:, :, 2]):
+        try:
+            other = target.point(target.support_chart(normal))
+        except (ChartDomainError, NumericalFailure):
+            continue  # no overlap there: the point with that normal is outside the target's domain
+        worst = max(worst, float(np.linalg.norm(other - point)))
+    return worst
