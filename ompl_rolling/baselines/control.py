@@ -31,7 +31,7 @@ from ompl import control as oc
 
 from ..errors import InvalidInputError, NumericalFailure
 from ..geometry import _kernels
-from ..geometry.development import DEFAULT_TOLERANCE, MAX_STEPS, develop
+from ..geometry.development import MAX_STEPS, develop, integrator_settings
 from ..kinematics.rolling import RolledPath, RollingState, dense_sample_spacing, roll_polyline
 from ..planning.planner import PlanResultPlanner, add_solution_path
 from ..planning.result import RollingPlan
@@ -148,8 +148,7 @@ class RollingPropagator:
         self._heading, self._length, self._curvature = np.zeros(1), np.zeros(1), np.zeros(1)
         self._kernel = _kernels.develop
         self._before = (*surface._kernel_args, *dom.kernel_arrays)
-        self._after = (DEFAULT_TOLERANCE, DEFAULT_TOLERANCE * surface.size * 1e-2, 0.05 * surface.size,
-                       np.inf, False, MAX_STEPS)
+        self._after = (*integrator_settings(surface), np.inf, False, MAX_STEPS)
 
     def segment(self, vx: float, vy: float, duration: float) -> tuple[float, float]:
         """(heading rad, length m) rolled with contact velocity (vx, vy) for ``duration`` s

@@ -86,6 +86,17 @@ def metric_and_torsion(D):
 
 
 @njit(cache=True)
+def _gauss_frame(D, m11, m12, m22, F):
+    """The Gauss frame as the columns [x_o y_o z_o] of F, from ``D`` and the metric form."""
+    for r in range(3):
+        F[r, 0] = D[1, r] / m11
+        F[r, 1] = (D[2, r] - m12 * F[r, 0]) / m22
+    F[0, 2] = F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1]
+    F[1, 2] = F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1]
+    F[2, 2] = F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]
+
+
+@njit(cache=True)
 def forms_at(D, F, M, K, T, G):
     """Gauss frame and Montana forms at one point from its derivative block ``D``.
 
@@ -101,12 +112,7 @@ def forms_at(D, F, M, K, T, G):
         T[:] = np.nan
         G[:] = np.nan
         return np.nan
-    for r in range(3):
-        F[r, 0] = D[1, r] / m11
-        F[r, 1] = (D[2, r] - m12 * F[r, 0]) / m22
-    F[0, 2] = F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1]
-    F[1, 2] = F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1]
-    F[2, 2] = F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]
+    _gauss_frame(D, m11, m12, m22, F)
     M[0, 0] = m11
     M[0, 1] = m12
     M[1, 0] = 0.0
@@ -299,6 +305,40 @@ def _rates(kind, chart, params, y, alpha, D, rate):
 
 
 @njit(cache=True)
+def _sample_buffer(lengths, max_step, record):
+    """Rows (s, u1, u2, ψ, x1, x2) for the start, every segment end and, when ``record``, a
+    sample at least every ``max_step`` (grown by :func:`_record` if that is not enough)."""
+    cap = lengths.shape[0] + 2
+    if record:
+        total = 0.0
+        for k in range(lengths.shape[0]):
+            total += lengths[k]
+        cap += int(total / max_step) + 16
+    return np.empty((cap, 6))
+
+
+@njit(cache=True)
+def _record(samples, n, s, y):
+    """Write sample n (arc length s, state y), growing the buffer when full: (samples, n + 1)."""
+    if n == samples.shape[0]:
+        grown = np.empty((2 * n, 6))
+        grown[:n] = samples[:n]
+        samples = grown
+    samples[n, 0] = s
+    samples[n, 1:] = y
+    return samples, n + 1
+
+
+@njit(cache=True)
+def _inside(y, lower, upper, periodic):
+    """Whether the state's chart point is inside the domain (NaN is not)."""
+    for c in range(2):
+        if not periodic[c] and not (lower[c] < y[c] < upper[c]):
+            return False
+    return True
+
+
+@njit(cache=True)
 def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, curvatures,
             rtol, atol, h_init, max_step, record, max_steps):
     """Roll along a plane path of arcs (heading at start, length, curvature).
@@ -317,13 +357,7 @@ def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, 
         return _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curvatures,
                                max_step, record, max_steps)
     n_seg = headings.shape[0]
-    cap = n_seg + 2
-    if record:
-        total = 0.0
-        for k in range(n_seg):
-            total += lengths[k]
-        cap += int(total / max_step) + 16
-    samples = np.empty((cap, 6))
+    samples = _sample_buffer(lengths, max_step, record)
     seg_rows = np.full(n_seg, -1, dtype=np.int64)
     D = np.empty((6, 3))
     k_stage = np.empty((7, STATE_SIZE))
@@ -383,19 +417,9 @@ def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, 
                     k_stage[0, c] = k_stage[6, c]
                 sigma = length if last else sigma + h_try
                 steps += 1
-                inside = True
-                for c in range(2):
-                    if not periodic[c] and (y[c] <= lower[c] or y[c] >= upper[c]):
-                        inside = False
                 if record or last:
-                    if n == samples.shape[0]:
-                        grown = np.empty((2 * n, 6))
-                        grown[:n] = samples[:n]
-                        samples = grown
-                    samples[n, 0] = s_total + sigma
-                    samples[n, 1:] = y
-                    n += 1
-                if not inside:
+                    samples, n = _record(samples, n, s_total + sigma, y)
+                if not _inside(y, lower, upper, periodic):
                     return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
                 if not last:
                     h = h_try * (5.0 if err < 1e-4 else min(5.0, 0.9 * err ** -0.2))
@@ -434,12 +458,7 @@ def _rest_rotation(params, u1, u2, psi, D, F, R):
     """R = W(ψ) F(u)ᵀ (the body's orientation at a contact state), F the Gauss frame."""
     ellipsoid_derivs(params, u1, u2, D)
     m11, m12, m22, _, _ = metric_and_torsion(D)
-    for r in range(3):
-        F[r, 0] = D[1, r] / m11
-        F[r, 1] = (D[2, r] - m12 * F[r, 0]) / m22
-    F[0, 2] = F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1]
-    F[1, 2] = F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1]
-    F[2, 2] = F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]
+    _gauss_frame(D, m11, m12, m22, F)
     c, s = math.cos(psi), math.sin(psi)
     for col in range(3):
         R[0, col] = c * F[col, 0] - s * F[col, 1]
@@ -528,13 +547,7 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
     fast, u2 turns by less than π/2 in a step."""
     rad = params[0]
     n_seg = headings.shape[0]
-    cap = n_seg + 2
-    if record:
-        total = 0.0
-        for k in range(n_seg):
-            total += lengths[k]
-        cap += int(total / max_step) + 16
-    samples = np.empty((cap, 6))
+    samples = _sample_buffer(lengths, max_step, record)
     seg_rows = np.full(n_seg, -1, dtype=np.int64)
     D = np.empty((6, 3))
     F = np.empty((3, 3))
@@ -571,16 +584,9 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
             sigma = length if last else sigma + h
             steps += 1
             if record or last:
-                if n == samples.shape[0]:
-                    grown = np.empty((2 * n, 6))
-                    grown[:n] = samples[:n]
-                    samples = grown
-                samples[n, 0] = s_total + sigma
-                samples[n, 1:] = y
-                n += 1
-            for c in range(2):
-                if not periodic[c] and not (lower[c] < y[c] < upper[c]):  # (NaN too)
-                    return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
+                samples, n = _record(samples, n, s_total + sigma, y)
+            if not _inside(y, lower, upper, periodic):
+                return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
         s_total += length
         seg_rows[seg] = n - 1
     return OK, y, samples[:n], seg_rows, s_total

@@ -29,6 +29,12 @@ DEFAULT_TOLERANCE = 1e-12
 MAX_STEPS = 2_000_000
 
 
+def integrator_settings(surface: Surface, tolerance: float = DEFAULT_TOLERANCE) -> tuple[float, float, float]:
+    """(rtol, atol, first step) of the compiled integrator for ``surface``: the relative
+    tolerance, an absolute one of 1e-2 of it times the size, and a first step of 5 % of the size."""
+    return tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size
+
+
 def plane_heading(body_direction, psi):
     """Plane heading α that rolls the body direction β (Gauss-frame angle) at state angle ψ.
 
@@ -138,8 +144,7 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
     lower, upper, periodic = dom.kernel_arrays
     status, y_end, samples, rows, s_reached = _kernels.develop(
         *surface._kernel_args, lower, upper, periodic, y0, headings, lengths, curvatures,
-        tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
-        float(max_step) if record else np.inf, record, MAX_STEPS)
+        *integrator_settings(surface, tolerance), float(max_step) if record else np.inf, record, MAX_STEPS)
     if status != _kernels.OK:
         raise DevelopmentFailed(status, y_end, float(s_reached), surface)
     return Development(s=samples[:, 0], u=dom.wrap(samples[:, 1:3]), psi=samples[:, 3],
@@ -166,8 +171,7 @@ def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curva
         headings, lengths, curvatures = (np.where(bad[:, None], 0.0, a) for a in (headings, lengths, curvatures))
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]], dtype=float)
     status, ends = _kernels.develop_ends(*surface._kernel_args, *surface.domain.kernel_arrays, y0, headings, lengths,
-                                         curvatures, tolerance, tolerance * surface.size * 1e-2, 0.05 * surface.size,
-                                         MAX_STEPS)
+                                         curvatures, *integrator_settings(surface, tolerance), MAX_STEPS)
     ok = (status == _kernels.OK) & ~bad
     ends[bad] = np.nan
     return ok, ends

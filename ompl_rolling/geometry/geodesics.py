@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import GeodesicNotFound, InvalidInputError
 from . import _kernels
-from .development import DEFAULT_TOLERANCE, develop, plane_heading
+from .development import DEFAULT_TOLERANCE, develop, integrator_settings, plane_heading
 from .surface import Surface
 
 
@@ -123,8 +123,7 @@ def _shoot(surface: Surface, u_from, u_to, tolerance: float, max_iterations: int
     """(status, Gauss-frame initial vector, miss, iterations) of Newton shooting."""
     v_init = surface.forms(u_from).metric @ surface.domain.difference(u_to, u_from)
     return _kernels.shoot(*surface._kernel_args, *surface.domain.kernel_arrays, u_from, u_to,
-                          v_init, DEFAULT_TOLERANCE, DEFAULT_TOLERANCE * surface.size * 1e-2,
-                          0.05 * surface.size, tolerance, max_iterations)
+                          v_init, *integrator_settings(surface), tolerance, max_iterations)
 
 
 def chart_path_length(surface: Surface, u_from, u_to) -> float:
