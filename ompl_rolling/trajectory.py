@@ -97,6 +97,10 @@ def trajectory_document(path: RolledPath, segments, time=None, **extra) -> dict:
     if time is not None:
         for sample, t_k in zip(samples, np.asarray(time, dtype=float).tolist()):
             sample["t"] = t_k
+    charts = path.charts
+    if np.any(charts != 0):  # u of another chart than the object's first (docs/trajectory_format.md)
+        for sample, chart in zip(samples, charts.tolist()):
+            sample["chart"] = chart
     segs = np.asarray(segments, dtype=float)
     rows = [{"heading": float(row[0]), "length": float(row[1])} for row in segs]
     if segs.shape[1] == 3:  # arcs: keep their curvature (1/m); straight segments have none
@@ -224,7 +228,8 @@ class TrajectoryData:
     R : (m, 3, 3), t : (m, 3) body-to-world poses, ``y = R q + t``.
     contact : (m, 2) contact point on the plane (None if the file has none: see
         :meth:`with_contacts`); u : (m, 2) chart point and psi : (m,), or None when the file
-        has no planner state (a trajectory made elsewhere).
+        has no planner state (a trajectory made elsewhere); chart : (m,) the index of u's chart
+        in the object's atlas, or None when every u is of its first chart (files without charts).
     time : (m,) time of each sample, seconds, or None.
     segments : (n, 2) rows (heading rad, length m), or (n, 3) with a curvature (1/m, 0 for
         straight segments) when any segment is an arc.
@@ -248,6 +253,7 @@ class TrajectoryData:
     object: dict = field(default_factory=dict)
     source: str = ""
     time: np.ndarray | None = None
+    chart: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.R)
@@ -372,6 +378,12 @@ def read_trajectory(path) -> TrajectoryData:
         time = column("t", None, required=False)
         if (u is None) != (psi is None):
             raise bad("samples need both 'u' and 'psi' (the planner's state), or neither")
+    chart = None
+    if any("chart" in sample for sample in samples):
+        chart = column("chart", None)
+        if u is None or np.any(chart != np.round(chart)) or np.any(chart < 0):
+            raise bad("samples' 'chart' must be the index (0, 1, ...) of their u's chart")
+        chart = chart.astype(np.int64)
     R = _rotations(q, bad)
 
     rows = document.get("segments", [])
@@ -396,7 +408,7 @@ def read_trajectory(path) -> TrajectoryData:
         raise bad("'status' must be a string")
     return TrajectoryData(s=s, R=R, t=t, contact=contact, u=u, psi=psi, segments=segments, status=status,
                           final_error=dict(final_error), stats=dict(stats), object=dict(obj), source=source,
-                          time=_times(time, bad))
+                          time=_times(time, bad), chart=chart)
 
 
 def _npz_document(source: str, bad) -> dict:

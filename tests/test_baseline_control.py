@@ -119,19 +119,22 @@ def test_propagation_is_exact_rolling(spheroid):
 
 
 def test_leaving_the_chart_makes_an_invalid_state_not_an_error():
+    """A motion may cross the chart's pole (in the atlas's other charts), but one that ends at it
+    has no state in the planning space: an invalid state, not an error."""
     world = World(BALL, [], BOUNDS)
     space = RollingSpace(BALL, BOUNDS)
     inner = ControlSetup(space, world, ControlPlannerOptions())
-    near_pole = RollingState(np.array([BALL.domain.lower[0] + 0.03, 0.0]), np.zeros(2), 0.0)
+    near_pole = RollingState(np.array([0.1, 0.0]), np.zeros(2), 0.0)  # 0.1 rad from the pole
     state, result, control = inner.si.allocState(), inner.si.allocState(), inner.si.allocControl()
     space.write(state, near_pole)
     valid = []
     for k in range(8):
         control[0], control[1] = 0.2 * math.cos(k * math.pi / 4), 0.2 * math.sin(k * math.pi / 4)
-        inner.propagator(state, control, 0.05, result)  # 1 cm: 0.1 rad on the ball
+        inner.propagator(state, control, 0.05, result)  # 1 cm: 0.1 rad on the ball, to the pole or past it
         valid.append(inner.validity.isValid(result))
         assert inner.si.propagateWhileValid(state, control, 3, result) == (3 if valid[-1] else 0)
-    assert inner.propagator.failures > 0 and not all(valid) and any(valid)
+    failures = inner.propagator.failures  # not in the assert: pytest's repr of OMPL objects crashes
+    assert failures > 0 and not all(valid) and any(valid)
 
 
 def test_fast_validity_matches_the_package_pose(triaxial):
@@ -174,7 +177,8 @@ def test_motion_past_a_box_never_collides():
 
 def test_uncertified_segments_are_cut_off():
     """Rolling along y keeps the ball's contact on its chart's equator; along x it reaches a
-    pole of the chart after a quarter turn (0.157 m)."""
+    pole of the chart after a quarter turn (0.157 m): a segment may roll over it (through another
+    chart of the atlas), not end there."""
     world = World(BALL, [Box((0.0, 0.36, 0.1), (0.4, 0.02, 0.2), 0.0)], BOUNDS)
     start = resting(BALL, [0, 0, 0, 1], [0.0, 0.0])
     north = math.pi / 2
@@ -186,8 +190,12 @@ def test_uncertified_segments_are_cut_off():
     assert world.certify(*path.poses()).ok
     path, kept, _ = certified_prefix(BALL, world, start, segments[2:], 5e-4)
     assert kept == 0 and len(path.s) == 1
-    path, kept, _ = certified_prefix(BALL, world, start, [[0.0, 0.1], [0.0, 0.1]], 5e-4)  # the chart's pole
+    to_pole = [[0.0, 0.1], [0.0, 0.1 * math.pi / 2 - 0.1]]
+    path, kept, _ = certified_prefix(BALL, world, start, to_pole, 5e-4)
     assert kept == 1 and path.s[-1] == pytest.approx(0.1)
+    path, kept, _ = certified_prefix(BALL, world, start, [[0.0, 0.1], [0.0, 0.1]], 5e-4)  # over the pole
+    assert kept == 2 and path.s[-1] == pytest.approx(0.2) and world.certify(*path.poses()).ok
+    assert set(path.chart.tolist()) > {0}
 
 
 def test_same_seed_same_plan(free_ball):

@@ -87,19 +87,36 @@ def test_log_map_reports_failure_instead_of_a_wrong_geodesic(sphere, spheroid):
     u0 = bottom_of(spheroid)
     with pytest.raises(GeodesicNotFound, match="did not converge after 1 iterations"):
         log_map(spheroid, u0, spheroid.support_chart([0.0, 0.3, 1.0]), max_iterations=1)
-    # The shortest geodesic between these passes over the chart's pole (outside the domain).
-    with pytest.raises(GeodesicNotFound, match=r"no geodesic from u = \[0.1, 0.0\] to u = \[0.1, 3.1\]"):
-        log_map(sphere, [0.1, 0.0], [0.1, 3.1])
+
+
+def test_log_map_over_a_chart_pole(sphere):
+    """The shortest geodesic between these passes over the pole of their chart (outside its
+    domain): found in another chart of the atlas, a great-circle arc of the right length."""
+    a, b = np.array([0.1, 0.0]), np.array([0.1, 3.1])
+    g = log_map(sphere, a, b, max_step=1e-3)
+    p, q = sphere.point(a), sphere.point(b)
+    assert g.length == pytest.approx(0.1 * math.acos(p @ q / 0.01), abs=1e-12)
+    np.testing.assert_allclose(g.end, b, atol=1e-10)
+    assert g.end_chart is sphere and set(g.charts.tolist()) > {0}  # it went through another chart
+    pole = np.array([0.1, 0.0, 0.0])
+    points = np.concatenate([sphere.atlas[k].point(g.u[g.charts == k]) for k in np.unique(g.charts)])
+    assert np.min(np.linalg.norm(points - pole, axis=1)) < 0.1 * 0.02  # past the pole, not round it
 
 
 def test_exp_map_leaving_the_domain_is_reported(spheroid):
-    with pytest.raises(DevelopmentFailed, match="left the chart's regular domain"):
-        exp_map(spheroid, [1.0, 0.0], math.pi, 1.0)  # towards the chart pole at u1 = 0
-    # From the short-axis pole along the x axis, the chart pole (0.15, 0, 0) is a quarter
-    # meridian away (0.198 m): the failure says where the rolling stopped.
-    with pytest.raises(DevelopmentFailed, match=r"rolling stopped after 0\.19\d+ m") as failure:
-        exp_map(spheroid, bottom_of(spheroid), 0.0, 0.5)
-    assert 0.19 < failure.value.s_reached < 0.198
+    """A geodesic crosses the poles of the spheroid's chart (in another chart of its atlas); one that
+    ends at a pole has no end in the chart asked for, and says so: unless any chart will do."""
+    through = exp_map(spheroid, [1.0, 0.0], math.pi, 1.0)  # over the chart pole at u1 = 0
+    assert through.end_chart is spheroid
+    # From the short-axis pole along the x axis, the chart pole (-0.15, 0, 0) is a quarter
+    # meridian away (0.19832 m).
+    assert exp_map(spheroid, bottom_of(spheroid), 0.0, 0.5).end_chart is spheroid  # past it
+    pole = exp_map(spheroid, bottom_of(spheroid), 0.0, 0.19832, ends_in="any")
+    assert pole.end_chart is not spheroid
+    np.testing.assert_allclose(pole.end_chart.point(pole.end), [-0.15, 0.0, 0.0], atol=1e-5)
+    with pytest.raises(DevelopmentFailed, match=r"rolling stopped after 0\.19832 m: the contact left the chart") as failure:
+        exp_map(spheroid, bottom_of(spheroid), 0.0, 0.19832)
+    assert failure.value.s_reached == pytest.approx(0.19832)
 
 
 def test_parallel_transport_on_the_sphere_follows_gauss_bonnet(sphere):

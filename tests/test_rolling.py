@@ -169,7 +169,8 @@ def test_general_curve_stops_at_the_chart_boundary(sphere):
 def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):
     """A sphere is developed in closed form (R(h) = R_z(κh) exp(h[ω₀ − κe₃]×) R(0)); the
     integrator, on an ellipsoid one rounding step away from that sphere, agrees at every
-    segment end, and both stop where the contact leaves the chart."""
+    segment end (ψ to a whole turn: these paths cross the chart's poles, in the other charts of
+    the atlas, where ψ of this chart winds), and both cross a pole alike."""
     from ompl_rolling.geometry.development import DevelopmentFailed, develop
     from ompl_rolling.geometry.surface import Ellipsoid
 
@@ -184,7 +185,7 @@ def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):
         psi0 = rng.uniform(-3.0, 3.0)
         try:
             reference = develop(near, u0, psi0, [0.1, -0.2], *pieces, max_step=0.01)
-        except DevelopmentFailed:
+        except DevelopmentFailed:  # a segment ends at a pole of the chart
             with pytest.raises(DevelopmentFailed, match="left the chart"):
                 develop(sphere, u0, psi0, [0.1, -0.2], *pieces)
             continue
@@ -193,31 +194,38 @@ def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):
         a, b = reference.segment_ends, exact.segment_ends
         np.testing.assert_allclose(exact.s[b], reference.s[a], atol=1e-14)
         np.testing.assert_allclose(exact.u[b], reference.u[a], atol=1e-10)
-        np.testing.assert_allclose(exact.psi[b], reference.psi[a], atol=1e-10)
+        np.testing.assert_allclose(np.remainder(exact.psi[b] - reference.psi[a] + math.pi, 2 * math.pi) - math.pi,
+                                   0.0, atol=1e-10)
         np.testing.assert_allclose(exact.x[b], reference.x[a], atol=1e-12)
-    # Straight over the pole at u1 = 0 (the domain ends at 0.02): stopped within 1e-3 rad of that.
-    with pytest.raises(DevelopmentFailed, match="left the chart") as failure:
-        develop(sphere, [0.3, 0.0], 0.0, [0.0, 0.0], [math.pi], [0.04])
-    assert 0.028 <= failure.value.s_reached <= 0.028 + 1e-4
+    # Straight over the pole at u1 = 0 (the domain ends at 0.02): 0.4 rad of a great circle.
+    for body in (sphere, near):
+        over = develop(body, [0.3, 0.0], 0.0, [0.0, 0.0], [math.pi], [0.04], max_step=1e-3)
+        np.testing.assert_allclose(over.final_u, [0.1, -math.pi], atol=1e-10)
+        assert set(over.chart.tolist()) > {0}
 
 
 @pytest.mark.parametrize("name", ["sphere", "triaxial"])
 def test_many_paths_in_one_call_roll_as_each_alone(name, request):
     """develop_ends (one call for many paths, as finite-difference Jacobians roll them) gives
-    each path's segment ends bit for bit as develop does; a path that leaves the chart, or has
-    a non-finite or negative value, fails alone."""
+    each path's segment ends bit for bit as develop does; a path with an end outside the chart
+    (at its pole), or with a non-finite or negative value, fails alone."""
     from ompl_rolling.geometry.development import develop, develop_ends
 
     surface = request.getfixturevalue(name)
     u0 = bottom_of(surface)
     rng = np.random.default_rng(8)
-    H, L, K = rng.uniform(-3, 3, (6, 5)), rng.uniform(0.0, 0.1, (6, 5)), rng.normal(0.0, 8.0, (6, 5))
+    H, L, K = rng.uniform(-3, 3, (7, 5)), rng.uniform(0.0, 0.1, (7, 5)), rng.normal(0.0, 8.0, (7, 5))
     L[1, 2] = 0.0  # a piece of zero length
     H[2, 0], L[3, 1] = math.nan, -0.01
-    # Along x_o (β = 0, so α = -ψ): the meridian of a principal plane, over a pole of the chart.
-    H[4], L[4], K[4] = -0.4, [3.0, 0, 0, 0, 0], 0.0
+    # Along x_o (β = 0, so α = -ψ): the meridian of the x-z plane, to the chart's pole at -a e_x (a
+    # quarter ellipse: there it fails), and over it (in the atlas's other charts).
+    a, c = surface.semi_axes[0], surface.semi_axes[2]
+    t = np.linspace(0.0, math.pi / 2, 200_001)
+    quarter = float(np.trapezoid(np.hypot(a * np.sin(t), c * np.cos(t)), t))
+    H[4], L[4], K[4] = -0.4, [quarter, 0, 0, 0, 0], 0.0
+    H[6], L[6], K[6] = -0.4, [3.0, 0, 0, 0, 0], 0.0
     ok, ends = develop_ends(surface, u0, 0.4, [0.1, 0.2], H, L, K)
-    assert ok.tolist() == [True, True, False, False, False, True]
+    assert ok.tolist() == [True, True, False, False, False, True, True]
     for r in np.flatnonzero(ok):
         one = develop(surface, u0, 0.4, [0.1, 0.2], H[r], L[r], K[r])
         rows = np.concatenate([[0], one.segment_ends])

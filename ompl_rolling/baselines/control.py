@@ -147,7 +147,8 @@ class RollingPropagator:
                       for lo, hi, periodic in zip(dom.lower, dom.upper, dom.periodic)]
         self._heading, self._length, self._curvature = np.zeros(1), np.zeros(1), np.zeros(1)
         self._kernel = _kernels.develop
-        self._before = (*surface._kernel_args, *dom.kernel_arrays)
+        self._chart = surface.chart_index
+        self._before = (*surface._atlas_args, self._chart, self._chart)
         self._after = (*integrator_settings(surface), np.inf, False, MAX_STEPS)
 
     def segment(self, vx: float, vy: float, duration: float) -> tuple[float, float]:
@@ -163,8 +164,9 @@ class RollingPropagator:
         # Read the start first: OMPL propagates in place (result may be start).
         u1, u2, x1, x2, psi = self.rolling_space.values(start)
         y0 = np.array((u1, u2, psi, x1, x2))
-        status, y = self._kernel(*self._before, y0, self._heading, self._length, self._curvature, *self._after)[:2]
-        if status != _kernels.OK:
+        status, y, chart = self._kernel(*self._before, y0, self._heading, self._length, self._curvature,
+                                        *self._after)[:3]
+        if status != _kernels.OK or chart != self._chart:
             self.failures += 1
             y = y0.copy()
             y[3] = self.outside
@@ -263,7 +265,8 @@ def certified_prefix(surface, world, start: RollingState, segments, max_step: fl
 
     ends = np.cumsum([len(p.s) - 1 for p in pieces])
     return RolledPath(surface, joined([p.s + o for p, o in zip(pieces, offsets)]), joined([p.u for p in pieces]),
-                      joined([p.x for p in pieces]), joined([p.psi for p in pieces]), ends), len(pieces), int(densified)
+                      joined([p.x for p in pieces]), joined([p.psi for p in pieces]), ends,
+                      joined([p.charts for p in pieces])), len(pieces), int(densified)
 
 
 class ControlBaselinePlanner(PlanResultPlanner):
@@ -348,7 +351,7 @@ class ControlBaselinePlanner(PlanResultPlanner):
         self.result = RollingPlan(surface=surface, start=problem.start, goal=problem.goal,
                                   status="exact" if exact else "approximate", final_error=errors,
                                   segments=segments, s=rolled.s, u=rolled.u, x=rolled.x, psi=rolled.psi,
-                                  stats=stats, reason=reason)
+                                  stats=stats, reason=reason, chart=rolled.chart)
         if not kept:
             return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
         self._add_ompl_path(self.getProblemDefinition())

@@ -37,6 +37,17 @@ from numba.extending import intrinsic
 U1, U2, PSI, X1, X2 = 0, 1, 2, 3, 4
 STATE_SIZE = 5
 
+# An atlas (several charts of one surface) as the development takes it: ``kinds`` (n,) and
+# ``charts`` (n,) int64 as above, and ``table`` (n, ATLAS_COLUMNS) with a chart per row: its
+# params (padded to 4), then lower (2), upper (2) and periodic (2, 1.0 or 0.0) of its domain.
+PARAMS, LOWER, UPPER, PERIODIC = 0, 4, 6, 8
+ATLAS_COLUMNS = 10
+#: The development leaves a chart for another of the atlas when the contact comes within this
+#: fraction of a bounded coordinate's range of its domain's edge (the other chart has it deeper).
+SWITCH_DEPTH = 0.1
+#: Sample rows of a development: (s, u1, u2, ψ, x1, x2, chart).
+SAMPLE_COLUMNS = 7
+
 # Surface kinds.
 ELLIPSOID = 0  # params (a_i, a_j, a_k, i): the latitude/longitude chart, poles on axis i
 CHART = 1      # chart: address of a compiled ``point(u1, u2, out)``; params (h1, h2): its FD steps
@@ -299,64 +310,226 @@ _E = _B - np.array([5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0,
 
 
 @njit(cache=True)
-def _rates(kind, chart, params, y, alpha, D, rate):
-    surface_derivs(kind, chart, params, y[U1], y[U2], D)
+def _chart_rates(kinds, charts, table, c, y, alpha, D, rate):
+    """Contact rates at state y of chart c of an atlas (:func:`contact_rates`)."""
+    surface_derivs(kinds[c], charts[c], table[c, PARAMS:LOWER], y[U1], y[U2], D)
     return contact_rates(D, y[PSI], alpha, rate)
 
 
 @njit(cache=True)
+def _depth(table, c, u1, u2):
+    """How deep (u1, u2) is inside chart c's domain: its distance to the nearest edge of a bounded
+    coordinate, as a fraction of that coordinate's range (≤ 0 outside, and for NaN; 1 when no
+    coordinate is bounded)."""
+    if not (u1 == u1 and u2 == u2):
+        return -1.0
+    depth = 1.0
+    for k in range(2):
+        if table[c, PERIODIC + k] == 0.0:
+            lo = table[c, LOWER + k]
+            hi = table[c, UPPER + k]
+            u = u1 if k == 0 else u2
+            depth = min(depth, (u - lo) / (hi - lo), (hi - u) / (hi - lo))
+    return depth
+
+
+@njit(cache=True)
+def _frame_at(kind, chart, params, u1, u2, D, F):
+    """Chart derivatives (D) and Gauss frame (F, columns x_o y_o z_o) at (u1, u2); False where the
+    frame degenerates."""
+    surface_derivs(kind, chart, params, u1, u2, D)
+    m11, m12, m22, _, _ = metric_and_torsion(D)
+    if m22 == 0.0:
+        return False
+    _gauss_frame(D, m11, m12, m22, F)
+    return True
+
+
+@njit(cache=True)
+def _chart_point(kind, chart, params, u1, u2, D):
+    """The point f(u1, u2) in D[0] (a user's chart: one call, no derivatives)."""
+    if kind == ELLIPSOID:
+        ellipsoid_derivs(params, u1, u2, D)
+    else:
+        _call_chart(chart, u1, u2, D[0])
+
+
+@njit(cache=True)
+def _point_with_normal(kind, chart, params, lower, upper, n, u, D, F, M, K, T, G):
+    """The point u (2,) of a chart whose outward normal is the unit vector n: the best of a 16 × 16
+    grid of the domain (the support point in direction n), then Newton's method on
+    ``x_o·n = y_o·n = 0`` with ``d z_o = [x_o y_o] K_o M_o du``. Returns whether it converged."""
+    best = -np.inf
+    for a in range(16):
+        for b in range(16):
+            u1 = lower[0] + (a + 0.5) / 16.0 * (upper[0] - lower[0])
+            u2 = lower[1] + (b + 0.5) / 16.0 * (upper[1] - lower[1])
+            _chart_point(kind, chart, params, u1, u2, D)
+            reach = D[0, 0] * n[0] + D[0, 1] * n[1] + D[0, 2] * n[2]
+            if reach > best:
+                best = reach
+                u[0], u[1] = u1, u2
+    for _ in range(50):
+        surface_derivs(kind, chart, params, u[0], u[1], D)
+        kg = forms_at(D, F, M, K, T, G)
+        if not kg > 0.0:
+            return False
+        r0 = F[0, 0] * n[0] + F[1, 0] * n[1] + F[2, 0] * n[2]
+        r1 = F[0, 1] * n[0] + F[1, 1] * n[1] + F[2, 1] * n[2]
+        det = K[0, 0] * K[1, 1] - K[0, 1] * K[1, 0]
+        w0 = (K[1, 1] * r0 - K[0, 1] * r1) / det
+        w1 = (K[0, 0] * r1 - K[1, 0] * r0) / det
+        du2 = w1 / M[1, 1]
+        du1 = (w0 - M[0, 1] * du2) / M[0, 0]
+        u[0] += du1
+        u[1] += du2
+        # Converged at round-off, or where a finite-difference chart's noisy frame stalls Newton.
+        if (abs(r0) < 1e-15 and abs(r1) < 1e-15) or (abs(r0) + abs(r1) < 1e-10 and abs(du1) + abs(du2) < 1e-13):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _transition(kinds, charts, table, c, y, c_new, y_new, D, F, F2, M, K, T, G):
+    """The state y of chart c in chart c_new of the same surface, in y_new (docs/method.md §7):
+    the contact is the point with the same outward normal (the same point: on an ellipsoid's
+    charts in closed form), and ψ' = ψ + δ, δ the angle from x_o to the new x_o' (both frames
+    share the normal). Returns whether the point is inside the domain of c_new."""
+    if not _frame_at(kinds[c], charts[c], table[c, PARAMS:LOWER], y[U1], y[U2], D, F):
+        return False
+    p = table[c_new, PARAMS:LOWER]
+    if kinds[c] == ELLIPSOID and kinds[c_new] == ELLIPSOID:
+        i = int(p[3])
+        j = (i + 1) % 3
+        k = (i + 2) % 3
+        ej, ek = D[0, j] / p[1], D[0, k] / p[2]
+        y_new[U1] = math.atan2(math.hypot(ej, ek), D[0, i] / p[0])
+        y_new[U2] = math.atan2(ek, ej)
+    else:
+        u = np.empty(2)
+        if not _point_with_normal(kinds[c_new], charts[c_new], p, table[c_new, LOWER:UPPER],
+                                  table[c_new, UPPER:PERIODIC], F[:, 2].copy(), u, D, F2, M, K, T, G):
+            return False
+        for m in range(2):
+            lo = table[c_new, LOWER + m]
+            if table[c_new, PERIODIC + m] != 0.0:
+                width = table[c_new, UPPER + m] - lo
+                u[m] = lo + (u[m] - lo) % width
+        y_new[U1], y_new[U2] = u[0], u[1]
+    if not _frame_at(kinds[c_new], charts[c_new], p, y_new[U1], y_new[U2], D, F2):
+        return False
+    cos_d = F[0, 0] * F2[0, 0] + F[1, 0] * F2[1, 0] + F[2, 0] * F2[2, 0]
+    sin_d = F[0, 1] * F2[0, 0] + F[1, 1] * F2[1, 0] + F[2, 1] * F2[2, 0]
+    y_new[PSI] = y[PSI] + math.atan2(sin_d, cos_d)
+    y_new[X1], y_new[X2] = y[X1], y[X2]
+    return _depth(table, c_new, y_new[U1], y_new[U2]) > 0.0
+
+
+@njit(cache=True)
+def _switch(kinds, charts, table, c, y):
+    """The chart of the atlas in which the state y of chart c is deepest inside, if deeper than in
+    c: ``(chart, its state)``; ``(c, y)`` otherwise."""
+    D = np.empty((6, 3))
+    F = np.empty((3, 3))
+    F2 = np.empty((3, 3))
+    M = np.empty((2, 2))
+    K = np.empty((2, 2))
+    T = np.empty(2)
+    G = np.empty((2, 2, 2))
+    best, best_y = c, y.copy()
+    best_depth = _depth(table, c, y[U1], y[U2])
+    y_try = np.empty(STATE_SIZE)
+    for other in range(kinds.shape[0]):
+        if other != c and _transition(kinds, charts, table, c, y, other, y_try, D, F, F2, M, K, T, G):
+            depth = _depth(table, other, y_try[U1], y_try[U2])
+            if depth > best_depth:
+                best, best_depth = other, depth
+                best_y[:] = y_try
+    return best, best_y
+
+
+@njit(cache=True)
 def _sample_buffer(lengths, max_step, record):
-    """Rows (s, u1, u2, ψ, x1, x2) for the start, every segment end and, when ``record``, a
-    sample at least every ``max_step`` (grown by :func:`_record` if that is not enough)."""
+    """Rows (s, u1, u2, ψ, x1, x2, chart, ψ offset) for the start, every segment end and, when
+    ``record``, a sample at least every ``max_step`` (grown by :func:`_record` if that is not enough)."""
     cap = lengths.shape[0] + 2
     if record:
         total = 0.0
         for k in range(lengths.shape[0]):
             total += lengths[k]
         cap += int(total / max_step) + 16
-    return np.empty((cap, 6))
+    return np.empty((cap, SAMPLE_COLUMNS + 1))
 
 
 @njit(cache=True)
-def _record(samples, n, s, y):
-    """Write sample n (arc length s, state y), growing the buffer when full: (samples, n + 1)."""
+def _record(samples, n, s, y, c, offset):
+    """Write sample n (arc length s, state y of chart c; ``offset`` is what the chart switches so far
+    added to ψ, negated), growing the buffer when full: (samples, n + 1)."""
     if n == samples.shape[0]:
-        grown = np.empty((2 * n, 6))
+        grown = np.empty((2 * n, samples.shape[1]))
         grown[:n] = samples[:n]
         samples = grown
     samples[n, 0] = s
-    samples[n, 1:] = y
+    samples[n, 1:1 + STATE_SIZE] = y
+    samples[n, 1 + STATE_SIZE] = c
+    samples[n, 2 + STATE_SIZE] = offset
     return samples, n + 1
 
 
 @njit(cache=True)
-def _inside(y, lower, upper, periodic):
-    """Whether the state's chart point is inside the domain (NaN is not)."""
-    for c in range(2):
-        if not periodic[c] and not (lower[c] < y[c] < upper[c]):
-            return False
-    return True
+def _to_home(kinds, charts, table, home, samples, n, y, c, offset):
+    """Every sample of another chart expressed in chart ``home`` where that chart has it inside its
+    domain, and so the final state (y of chart c): ``(y, c)`` in home if it can be. ψ keeps the
+    branch nearest to ψ + offset, the continuation of ψ across the switches."""
+    D = np.empty((6, 3))
+    F = np.empty((3, 3))
+    F2 = np.empty((3, 3))
+    M = np.empty((2, 2))
+    K = np.empty((2, 2))
+    T = np.empty(2)
+    G = np.empty((2, 2, 2))
+    y_home = np.empty(STATE_SIZE)
+    for r in range(n):
+        chart = int(samples[r, 1 + STATE_SIZE])
+        if chart != home and _transition(kinds, charts, table, chart, samples[r, 1:1 + STATE_SIZE], home, y_home,
+                                         D, F, F2, M, K, T, G):
+            continued = samples[r, 1 + PSI] + samples[r, 2 + STATE_SIZE]
+            y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
+            samples[r, 1:1 + STATE_SIZE] = y_home
+            samples[r, 1 + STATE_SIZE] = home
+            samples[r, 2 + STATE_SIZE] = 0.0
+    if c != home and _transition(kinds, charts, table, c, y, home, y_home, D, F, F2, M, K, T, G):
+        continued = y[PSI] + offset
+        y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
+        return y_home, home
+    return y, c
 
 
 @njit(cache=True)
-def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, curvatures,
+def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
             rtol, atol, h_init, max_step, record, max_steps):
-    """Roll along a plane path of arcs (heading at start, length, curvature).
+    """Roll along a plane path of arcs (heading at start, length, curvature), from state y0 of chart
+    c0 of an atlas (see ``table``).
 
     The plane heading along segment k is ``headings[k] + curvatures[k] * σ`` at arc
     length σ from its start (curvature 0: a straight segment). Adaptive
-    Dormand–Prince 5(4) on the 5-vector (u1, u2, ψ, x1, x2) with arc length as time.
+    Dormand–Prince 5(4) on the 5-vector (u1, u2, ψ, x1, x2) with arc length as time. Where the
+    contact comes near the edge of its chart's domain (:data:`SWITCH_DEPTH`), the integration
+    goes on in the chart of the atlas that has it deepest inside (:func:`_transition`); an atlas
+    of one chart stops there, with ``LEFT_DOMAIN``, as soon as the contact leaves the domain.
 
-    Returns ``(status, y_end, samples, segment_end_rows, s_reached)``: ``samples`` (m, 6) holds
-    rows (s, u1, u2, ψ, x1, x2): the start, every segment end and, when ``record``,
-    every accepted step (so that consecutive samples are at most ``max_step``
-    apart); ``segment_end_rows[k]`` is the row of the end of segment k.
-    Periodic chart coordinates are not wrapped here.
+    Returns ``(status, y_end, chart_end, samples, segment_end_rows, s_reached)``: ``samples``
+    (m, 8) holds rows (s, u1, u2, ψ, x1, x2, chart, ψ offset): the start, every segment end and,
+    when ``record``, every accepted step (so that consecutive samples are at most ``max_step``
+    apart); ``segment_end_rows[k]`` is the row of the end of segment k. Rows and the end are
+    given in chart ``home`` wherever its domain has them (:func:`_to_home`). Periodic chart
+    coordinates are not wrapped here.
     """
-    if kind == ELLIPSOID and params[0] == params[1] and params[1] == params[2]:
-        return _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curvatures,
+    if kinds[c0] == ELLIPSOID and table[c0, 0] == table[c0, 1] and table[c0, 1] == table[c0, 2]:
+        return _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                                max_step, record, max_steps)
     n_seg = headings.shape[0]
+    atlas = kinds.shape[0] > 1
     samples = _sample_buffer(lengths, max_step, record)
     seg_rows = np.full(n_seg, -1, dtype=np.int64)
     D = np.empty((6, 3))
@@ -364,10 +537,13 @@ def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, 
     y = y0.copy()
     y_new = np.empty(STATE_SIZE)
     y_stage = np.empty(STATE_SIZE)
-    n = 0
-    samples[0, 0] = 0.0
-    samples[0, 1:] = y
-    n = 1
+    c = c0
+    offset = 0.0
+    samples, n = _record(samples, 0, 0.0, y, c, offset)
+    if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
+        c_new, y_switched = _switch(kinds, charts, table, c, y)
+        offset += y[PSI] - y_switched[PSI]
+        c, y = c_new, y_switched
     s_total = 0.0
     h = h_init
     steps = 0
@@ -376,89 +552,109 @@ def develop(kind, chart, params, lower, upper, periodic, y0, headings, lengths, 
         a0 = headings[seg]
         kap = curvatures[seg]
         sigma = 0.0
-        if not _rates(kind, chart, params, y, a0, D, k_stage[0]):
-            return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total
+        if not _chart_rates(kinds, charts, table, c, y, a0, D, k_stage[0]):
+            y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total
         while sigma < length:
             if steps >= max_steps:
-                return TOO_MANY_STEPS, y, samples[:n], seg_rows, s_total + sigma
+                y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma
             # h is the proposed step; h_try is clamped to max_step and the segment end.
             h_try = min(h, max_step)
             last = sigma + h_try >= length * (1.0 - 1e-14)
             if last:
                 h_try = length - sigma
             ok = True
+            beyond = False
             for st in range(1, 7):
-                for c in range(STATE_SIZE):
+                for m in range(STATE_SIZE):
                     acc = 0.0
                     for j in range(st):
-                        acc += _A[st, j] * k_stage[j, c]
-                    y_stage[c] = y[c] + h_try * acc
-                ok = _rates(kind, chart, params, y_stage, a0 + kap * (sigma + _C[st] * h_try), D, k_stage[st])
+                        acc += _A[st, j] * k_stage[j, m]
+                    y_stage[m] = y[m] + h_try * acc
+                ok = _chart_rates(kinds, charts, table, c, y_stage, a0 + kap * (sigma + _C[st] * h_try), D,
+                                  k_stage[st])
                 if not ok:
                     break
             if ok:
                 err = 0.0
-                for c in range(STATE_SIZE):
-                    y_new[c] = y_stage[c]  # stage 7 is evaluated at the 5th-order solution (FSAL)
+                for m in range(STATE_SIZE):
+                    y_new[m] = y_stage[m]  # stage 7 is evaluated at the 5th-order solution (FSAL)
                     e = 0.0
                     for j in range(7):
-                        e += _E[j] * k_stage[j, c]
-                    scale = atol + rtol * max(abs(y[c]), abs(y_new[c]))
+                        e += _E[j] * k_stage[j, m]
+                    scale = atol + rtol * max(abs(y[m]), abs(y_new[m]))
                     e = abs(h_try * e) / scale
                     if not e <= err:  # also catches NaN (a chart with non-finite derivatives)
                         err = e
                 if not err < 1e10:
                     err = 1e10
+                if atlas and err <= 1.0 and not _depth(table, c, y_new[U1], y_new[U2]) > 0.0:
+                    beyond = True  # past the domain's edge: a shorter step, to switch charts before it
+                    err = 1e10
             else:
                 err = 1e10
             if err <= 1.0:
-                for c in range(STATE_SIZE):
-                    y[c] = y_new[c]
-                    k_stage[0, c] = k_stage[6, c]
+                for m in range(STATE_SIZE):
+                    y[m] = y_new[m]
+                    k_stage[0, m] = k_stage[6, m]
                 sigma = length if last else sigma + h_try
                 steps += 1
+                if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
+                    c_new, y_switched = _switch(kinds, charts, table, c, y)
+                    if c_new != c:
+                        offset += y[PSI] - y_switched[PSI]
+                        c, y = c_new, y_switched
+                        if not _chart_rates(kinds, charts, table, c, y, a0 + kap * sigma, D, k_stage[0]):
+                            y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+                            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma
                 if record or last:
-                    samples, n = _record(samples, n, s_total + sigma, y)
-                if not _inside(y, lower, upper, periodic):
-                    return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
+                    samples, n = _record(samples, n, s_total + sigma, y, c, offset)
+                if not _depth(table, c, y[U1], y[U2]) > 0.0:
+                    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+                    return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma
                 if not last:
                     h = h_try * (5.0 if err < 1e-4 else min(5.0, 0.9 * err ** -0.2))
             else:
-                h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok else 0.25)
+                h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok and not beyond else 0.25)
                 if h < 1e-14 * (length + 1e-300):
-                    return STEP_UNDERFLOW, y, samples[:n], seg_rows, s_total + sigma
+                    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+                    return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma
         s_total += length
         seg_rows[seg] = n - 1
-    return OK, y, samples[:n], seg_rows, s_total
+    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+    return OK, y, c, samples[:n], seg_rows, s_total
 
 
 @njit(cache=True)
-def develop_ends(kind, chart, params, lower, upper, periodic, y0, headings, lengths, curvatures, rtol, atol,
-                 h_init, max_steps):
+def develop_ends(kinds, charts, table, c0, y0, headings, lengths, curvatures, rtol, atol, h_init, max_steps):
     """:func:`develop` of m plane paths of n pieces each (rows of the (m, n) arrays), all from
-    y0: ``(status (m,), ends (m, n + 1, 5))``, ends holding the start and every segment end
-    (NaN where that path failed). One call for many rolls, as a finite-difference Jacobian needs.
+    y0 in chart c0: ``(status (m,), ends (m, n + 1, 5))``, ends holding the start and every
+    segment end in chart c0 (NaN where that path failed; a path with an end that chart c0 does not
+    have fails with ``LEFT_DOMAIN``). One call for many rolls, as a finite-difference Jacobian needs.
     (``rtol``, ``atol``, ``h_init`` are the integrator's: a sphere, in closed form, needs none.)"""
     m, n = headings.shape
     status = np.empty(m, dtype=np.int64)
     ends = np.full((m, n + 1, STATE_SIZE), np.nan)
     for r in range(m):
-        st, _, samples, rows, _ = develop(kind, chart, params, lower, upper, periodic, y0, headings[r], lengths[r],
-                                          curvatures[r], rtol, atol, h_init, np.inf, False, max_steps)
+        st, _, c_end, samples, rows, _ = develop(kinds, charts, table, c0, c0, y0, headings[r], lengths[r],
+                                                 curvatures[r], rtol, atol, h_init, np.inf, False, max_steps)
+        if st == OK:
+            for k in range(n):
+                if samples[rows[k], 1 + STATE_SIZE] != c0:
+                    st = LEFT_DOMAIN
         status[r] = st
         if st == OK:
             ends[r, 0] = y0
             for k in range(n):
-                ends[r, k + 1] = samples[rows[k], 1:]
+                ends[r, k + 1] = samples[rows[k], 1:1 + STATE_SIZE]
     return status, ends
 
 
 @njit(cache=True)
 def _rest_rotation(params, u1, u2, psi, D, F, R):
     """R = W(ψ) F(u)ᵀ (the body's orientation at a contact state), F the Gauss frame."""
-    ellipsoid_derivs(params, u1, u2, D)
-    m11, m12, m22, _, _ = metric_and_torsion(D)
-    _gauss_frame(D, m11, m12, m22, F)
+    _frame_at(ELLIPSOID, 0, params, u1, u2, D, F)
     c, s = math.cos(psi), math.sin(psi)
     for col in range(3):
         R[0, col] = c * F[col, 0] - s * F[col, 1]
@@ -535,7 +731,7 @@ def _sphere_step(params, y, alpha, kap, h, D, F, R, E, Rh, y_new):
 
 
 @njit(cache=True)
-def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curvatures, max_step, record,
+def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curvatures, max_step, record,
                     max_steps):
     """:func:`develop` on a sphere, in closed form (:func:`_sphere_step`): exact to round-off.
 
@@ -544,9 +740,10 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
     u2 and of ψ, at the rates where it starts), and at most the distance to
     the domain's edge (r times the latitude to go) plus 1e-3 r, so the contact never goes
     more than 1e-3 rad into the pole margin and, near a pole, where the rates change
-    fast, u2 turns by less than π/2 in a step."""
-    rad = params[0]
+    fast, u2 turns by less than π/2 in a step. With an atlas, the state goes over to another
+    chart as in :func:`develop`."""
     n_seg = headings.shape[0]
+    atlas = kinds.shape[0] > 1
     samples = _sample_buffer(lengths, max_step, record)
     seg_rows = np.full(n_seg, -1, dtype=np.int64)
     D = np.empty((6, 3))
@@ -556,9 +753,13 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
     Rh = np.empty((3, 3))
     y = y0.copy()
     y_new = np.empty(STATE_SIZE)
-    samples[0, 0] = 0.0
-    samples[0, 1:] = y
-    n = 1
+    c = c0
+    offset = 0.0
+    samples, n = _record(samples, 0, 0.0, y, c, offset)
+    if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
+        c_new, y_switched = _switch(kinds, charts, table, c, y)
+        offset += y[PSI] - y_switched[PSI]
+        c, y = c_new, y_switched
     s_total = 0.0
     steps = 0
     for seg in range(n_seg):
@@ -567,29 +768,38 @@ def _develop_sphere(params, lower, upper, periodic, y0, headings, lengths, curva
         sigma = 0.0
         while sigma < length:
             if steps >= max_steps:
-                return TOO_MANY_STEPS, y, samples[:n], seg_rows, s_total + sigma
+                y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma
+            params = table[c, PARAMS:LOWER]
+            rad = params[0]
             alpha = headings[seg] + kap * sigma
             # |u2'| = |sin β| / (r sin u1) and |ψ'| ≤ |cot u1| / r: at most about a radian of each.
             h = rad * math.sin(y[U1])
-            for c in range(2):
-                if not periodic[c]:
-                    h = min(h, rad * (min(y[c] - lower[c], upper[c] - y[c]) + 1e-3))
+            for m in range(2):
+                if table[c, PERIODIC + m] == 0.0:
+                    h = min(h, rad * (min(y[m] - table[c, LOWER + m], table[c, UPPER + m] - y[m]) + 1e-3))
             h = min(h, max_step)
             last = sigma + h >= length * (1.0 - 1e-14)
             if last:
                 h = length - sigma
             _sphere_step(params, y, alpha, kap, h, D, F, R, E, Rh, y_new)
-            for c in range(STATE_SIZE):
-                y[c] = y_new[c]
+            for m in range(STATE_SIZE):
+                y[m] = y_new[m]
             sigma = length if last else sigma + h
             steps += 1
+            if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
+                c_new, y_switched = _switch(kinds, charts, table, c, y)
+                offset += y[PSI] - y_switched[PSI]
+                c, y = c_new, y_switched
             if record or last:
-                samples, n = _record(samples, n, s_total + sigma, y)
-            if not _inside(y, lower, upper, periodic):
-                return LEFT_DOMAIN, y, samples[:n], seg_rows, s_total + sigma
+                samples, n = _record(samples, n, s_total + sigma, y, c, offset)
+            if not _depth(table, c, y[U1], y[U2]) > 0.0:
+                y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+                return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma
         s_total += length
         seg_rows[seg] = n - 1
-    return OK, y, samples[:n], seg_rows, s_total
+    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
+    return OK, y, c, samples[:n], seg_rows, s_total
 
 
 @njit(cache=True)
@@ -622,36 +832,39 @@ def derivatives_batch(kind, chart, params, U):
 
 
 @njit(cache=True)
-def _geodesic_end(kind, chart, params, lower, upper, periodic, u0, v, rtol, atol, h_init, out):
-    """End point (out[0:2]) and ψ (out[2]) of the geodesic from u0 with Gauss-frame
-    initial vector v (its length is the geodesic's). Returns a status code."""
+def _geodesic_end(kinds, charts, table, c0, u0, v, c_end, rtol, atol, h_init, out):
+    """End point (out[0:2]) in chart c_end and ψ (out[2]) of the geodesic from u0 of chart c0 with
+    Gauss-frame initial vector v (its length is the geodesic's). Returns a status code
+    (``LEFT_DOMAIN`` where the end is outside chart c_end's domain)."""
     length = math.hypot(v[0], v[1])
     y0 = np.array([u0[0], u0[1], 0.0, 0.0, 0.0])
-    if length == 0.0:
+    if length == 0.0 and c0 == c_end:
         out[0], out[1], out[2] = u0[0], u0[1], 0.0
         return OK
     # ψ0 = 0, so the plane heading is α = -β for the body direction β (β = -α - ψ).
-    status, y, _, _, _ = develop(kind, chart, params, lower, upper, periodic, y0,
-                              np.array([-math.atan2(v[1], v[0])]), np.array([length]), np.zeros(1),
-                              rtol, atol, h_init, np.inf, False, 2_000_000)
+    status, y, chart, _, _, _ = develop(kinds, charts, table, c0, c_end, y0, np.array([-math.atan2(v[1], v[0])]),
+                                        np.array([length]), np.zeros(1), rtol, atol, h_init, np.inf, False,
+                                        2_000_000)
     out[0], out[1], out[2] = y[U1], y[U2], y[PSI]
+    if status == OK and chart != c_end:
+        return LEFT_DOMAIN
     return status
 
 
 @njit(cache=True)
-def _chart_residual(lower, upper, periodic, target, end, r):
-    for c in range(2):
-        d = target[c] - end[c]
-        if periodic[c]:
-            p = upper[c] - lower[c]
+def _chart_residual(table, c, target, end, r):
+    for m in range(2):
+        d = target[m] - end[m]
+        if table[c, PERIODIC + m] != 0.0:
+            p = table[c, UPPER + m] - table[c, LOWER + m]
             d -= p * np.round(d / p)
-        r[c] = d
+        r[m] = d
 
 
 @njit(cache=True)
-def shoot(kind, chart, params, lower, upper, periodic, u0, target, v_init, rtol, atol, h_init,
-          tolerance, max_iter):
-    """Logarithm map by Newton shooting on the Gauss-frame initial vector v.
+def shoot(kinds, charts, table, c0, u0, c_target, target, v_init, rtol, atol, h_init, tolerance, max_iter):
+    """Logarithm map by Newton shooting on the Gauss-frame initial vector v, from u0 of chart c0
+    to ``target`` of chart ``c_target`` (of the same atlas).
 
     Residual: chart difference target - end(v), measured in metres with the metric
     form at the target. Jacobian by forward differences (the integrator's noise,
@@ -665,7 +878,7 @@ def shoot(kind, chart, params, lower, upper, periodic, u0, target, v_init, rtol,
     Km = np.empty((2, 2))
     Tm = np.empty(2)
     Gm = np.empty((2, 2, 2))
-    surface_derivs(kind, chart, params, target[0], target[1], D)
+    surface_derivs(kinds[c_target], charts[c_target], table[c_target, PARAMS:LOWER], target[0], target[1], D)
     forms_at(D, Fm, Mm, Km, Tm, Gm)
     v = v_init.copy()
     end = np.empty(3)
@@ -673,10 +886,10 @@ def shoot(kind, chart, params, lower, upper, periodic, u0, target, v_init, rtol,
     r = np.empty(2)
     r_trial = np.empty(2)
     col = np.empty(2)
-    status = _geodesic_end(kind, chart, params, lower, upper, periodic, u0, v, rtol, atol, h_init, end)
+    status = _geodesic_end(kinds, charts, table, c0, u0, v, c_target, rtol, atol, h_init, end)
     if status != OK:
         return status, v, np.inf, 0
-    _chart_residual(lower, upper, periodic, target, end, r)
+    _chart_residual(table, c_target, target, end, r)
     norm = math.hypot(Mm[0, 0] * r[0] + Mm[0, 1] * r[1], Mm[1, 1] * r[1])
     J = np.empty((2, 2))
     vp = np.empty(2)
@@ -684,16 +897,16 @@ def shoot(kind, chart, params, lower, upper, periodic, u0, target, v_init, rtol,
         if norm <= tolerance:
             return OK, v, norm, it
         step = 1e-7 * max(math.hypot(v[0], v[1]), 1e-3 * h_init)
-        for c in range(2):
+        for m in range(2):
             vp[0], vp[1] = v[0], v[1]
-            vp[c] += step
-            status = _geodesic_end(kind, chart, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
+            vp[m] += step
+            status = _geodesic_end(kinds, charts, table, c0, u0, vp, c_target, rtol, atol, h_init, trial_end)
             if status != OK:
                 return status, v, norm, it
-            _chart_residual(lower, upper, periodic, trial_end, end, col)
-            # d(end)/dv_c; the residual's derivative is its negative.
-            J[0, c] = col[0] / step
-            J[1, c] = col[1] / step
+            _chart_residual(table, c_target, trial_end, end, col)
+            # d(end)/dv_m; the residual's derivative is its negative.
+            J[0, m] = col[0] / step
+            J[1, m] = col[1] / step
         det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
         if det == 0.0 or not math.isfinite(det):
             return NOT_CONVERGED, v, norm, it
@@ -704,9 +917,9 @@ def shoot(kind, chart, params, lower, upper, periodic, u0, target, v_init, rtol,
         for _ in range(12):
             vp[0] = v[0] + lam * d0
             vp[1] = v[1] + lam * d1
-            status = _geodesic_end(kind, chart, params, lower, upper, periodic, u0, vp, rtol, atol, h_init, trial_end)
+            status = _geodesic_end(kinds, charts, table, c0, u0, vp, c_target, rtol, atol, h_init, trial_end)
             if status == OK:
-                _chart_residual(lower, upper, periodic, target, trial_end, r_trial)
+                _chart_residual(table, c_target, target, trial_end, r_trial)
                 trial = math.hypot(Mm[0, 0] * r_trial[0] + Mm[0, 1] * r_trial[1], Mm[1, 1] * r_trial[1])
                 if trial < norm:
                     v[0], v[1] = vp[0], vp[1]

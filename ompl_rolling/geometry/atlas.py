@@ -1,6 +1,8 @@
 """Several charts of one surface, and a contact state carried from one to another.
 
-A first part of an atlas: the transition itself. A state ``(u, x, ψ)`` is a chart point and
+A surface's charts are its :attr:`~ompl_rolling.geometry.surface.Surface.atlas`; the compiled
+development goes over from one to another by the same transition (``_kernels._transition``).
+A state ``(u, x, ψ)`` is a chart point and
 the angle ψ of that chart's Gauss frame in the plane (``R x_o = (cos ψ, −sin ψ, 0)``, see
 :mod:`ompl_rolling.kinematics.pose`). In another chart of the same surface the contact is the
 same body point, so ``u'`` is its coordinates there; both Gauss frames have the same outward
@@ -17,8 +19,45 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ChartDomainError, NumericalFailure
-from .surface import Surface
+from ..errors import ChartDomainError, InvalidInputError, NumericalFailure
+from .surface import Surface, bind_atlas
+
+#: Largest distance (m, relative to the size) allowed between a user's charts of one surface
+#: where they overlap: their finite-difference forms agree to about 1e-10 relative.
+CHART_AGREEMENT = 1e-7
+
+
+def join_charts(charts, samples: int = 24) -> Surface:
+    """One surface of several charts (an atlas): ``charts[0]`` with every chart in its
+    :attr:`~Surface.atlas`, after checking that each pair agrees where they overlap
+    (:func:`chart_disagreement` within :data:`CHART_AGREEMENT` × size). The domains should
+    cover the surface with overlap: a development stops only where it leaves them all."""
+    charts = list(charts)
+    if not charts or not all(isinstance(c, Surface) for c in charts):
+        raise InvalidInputError("charts", charts, "expected one or more surfaces (charts)")
+    size = max(c.size for c in charts)
+    for i, a in enumerate(charts):
+        for b in charts[i + 1:]:
+            gap = max(chart_disagreement(a, b, samples), chart_disagreement(b, a, samples))
+            if not gap <= CHART_AGREEMENT * size:
+                raise InvalidInputError("charts", [repr(a), repr(b)],
+                                        f"not charts of one surface: {gap:.3g} m apart where they overlap")
+    bind_atlas(charts)
+    return charts[0]
+
+
+def domain_depth(chart: Surface, u) -> np.ndarray:
+    """How deep points u (..., 2) are inside the chart's domain: the distance to the nearest edge
+    of a bounded coordinate, as a fraction of its range (≤ 0 outside; 1 when none is bounded).
+    The development leaves a chart below :data:`~ompl_rolling.geometry._kernels.SWITCH_DEPTH`."""
+    u = np.asarray(u, dtype=float)
+    lo, hi = np.array(chart.domain.lower), np.array(chart.domain.upper)
+    depth = np.ones(u.shape[:-1])
+    for c in range(2):
+        if not chart.domain.periodic[c]:
+            width = hi[c] - lo[c]
+            depth = np.minimum(depth, np.minimum(u[..., c] - lo[c], hi[c] - u[..., c]) / width)
+    return np.where(np.all(np.isfinite(u), axis=-1), depth, -1.0)
 
 
 def transition(source: Surface, target: Surface, u, psi) -> tuple[np.ndarray, np.ndarray]:

@@ -63,10 +63,13 @@ class Development:
     Attributes
     ----------
     s : (m,) arc length along the plane path, metres.
-    u : (m, 2) chart coordinates of the contact on the surface (periodic ones wrapped).
-    psi : (m,) angle ψ between the Gauss frames, radians (not wrapped: continuous).
+    u : (m, 2) chart coordinates of the contact on the surface (periodic ones wrapped), in the
+        chart ``chart`` of the surface's atlas: the start's chart wherever its domain has the
+        contact, another one elsewhere (near the start chart's poles).
+    psi : (m,) angle ψ between the Gauss frames, radians (not wrapped: continuous within a chart).
     x : (m, 2) contact point on the plane, metres.
     segment_ends : (n,) row of the end of each segment (row 0 is the start).
+    chart : (m,) index in ``surface.atlas`` of the chart of each row.
     """
 
     s: np.ndarray
@@ -74,6 +77,7 @@ class Development:
     psi: np.ndarray
     x: np.ndarray
     segment_ends: np.ndarray
+    chart: np.ndarray
 
     @property
     def final_u(self) -> np.ndarray:
@@ -87,10 +91,34 @@ class Development:
     def final_x(self) -> np.ndarray:
         return self.x[-1]
 
+    @property
+    def final_chart(self) -> int:
+        return int(self.chart[-1])
+
+
+def wrap_rows(surface: Surface, u: np.ndarray, chart: np.ndarray) -> np.ndarray:
+    """Rows u (m, 2) of the charts ``chart`` (m,) of ``surface.atlas``, periodic coordinates wrapped."""
+    charts = surface.atlas
+    if all(c.domain == charts[0].domain for c in charts):
+        return charts[0].domain.wrap(u)
+    u = np.array(u, dtype=float)
+    for k in np.unique(chart):
+        rows = chart == k
+        u[rows] = charts[int(k)].domain.wrap(u[rows])
+    return u
+
 
 def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures=None, *,
-            tolerance: float = DEFAULT_TOLERANCE, max_step: float | None = None) -> Development:
+            tolerance: float = DEFAULT_TOLERANCE, max_step: float | None = None,
+            ends_in: Surface | None = None) -> Development:
     """Roll ``surface`` from state (u0, x0, ψ0) along a plane path of arcs.
+
+    ``surface`` is the chart of u0; the contact may cross any point of the surface: the
+    development goes over to another chart of ``surface.atlas`` near the edge of a chart's domain
+    and carries ψ across (docs/method.md §7). Every segment end is given in the chart
+    ``ends_in`` (default ``surface``; pass another chart of the atlas, or ``"any"`` for whichever
+    chart has it), and the development fails if that chart's domain does not have it: a caller
+    that reads ``final_u`` as a point of ``surface`` can rely on it.
 
     Parameters
     ----------
@@ -108,7 +136,8 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
     Raises
     ------
     InvalidInputError : bad arguments.
-    DevelopmentFailed : the contact left the chart's regular domain, or a singularity.
+    DevelopmentFailed : the contact left the atlas's regular domains (or, at a segment end, the
+        domain of the chart ``ends_in``), or a singularity.
     """
     # Validation is written for speed: this sits in the planner's innermost loop.
     u0 = np.asarray(u0, dtype=float)
@@ -141,14 +170,19 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
         raise InvalidInputError("max_step", max_step, "expected a positive length")
 
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
-    lower, upper, periodic = dom.kernel_arrays
-    status, y_end, samples, rows, s_reached = _kernels.develop(
-        *surface._kernel_args, lower, upper, periodic, y0, headings, lengths, curvatures,
+    home = surface if ends_in is None or ends_in == "any" else ends_in
+    status, y_end, chart_end, samples, rows, s_reached = _kernels.develop(
+        *surface._atlas_args, surface.chart_index, home.chart_index, y0, headings, lengths, curvatures,
         *integrator_settings(surface, tolerance), float(max_step) if record else np.inf, record, MAX_STEPS)
+    chart = samples[:, 6].astype(np.int64)
+    if status == _kernels.OK and ends_in != "any" and (chart[rows] != home.chart_index).any():
+        first = int(np.argmax(chart[rows] != home.chart_index))
+        raise DevelopmentFailed(_kernels.LEFT_DOMAIN, samples[rows[first], 1:6],
+                                float(samples[rows[first], 0]), surface.atlas[chart[rows[first]]])
     if status != _kernels.OK:
-        raise DevelopmentFailed(status, y_end, float(s_reached), surface)
-    return Development(s=samples[:, 0], u=dom.wrap(samples[:, 1:3]), psi=samples[:, 3],
-                       x=samples[:, 4:6], segment_ends=rows)
+        raise DevelopmentFailed(status, y_end, float(s_reached), surface.atlas[chart_end])
+    return Development(s=samples[:, 0], u=wrap_rows(surface, samples[:, 1:3], chart), psi=samples[:, 3],
+                       x=samples[:, 4:6], segment_ends=rows, chart=chart)
 
 
 def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures, *,
@@ -158,7 +192,8 @@ def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curva
 
     Returns ``(ok (m,), ends (m, n + 1, 5))``: whether each path was rolled to its end, and
     its state (u1, u2, ψ, x1, x2) at the start and at every segment end (periodic chart
-    coordinates not wrapped; NaN for a path that failed). For callers that roll many
+    coordinates not wrapped; NaN for a path that failed, or with an end outside the domain of
+    ``surface``, the start's chart, which the path may cross). For callers that roll many
     variations of one path (a finite-difference Jacobian): a path with a non-finite or
     negative value fails (not ok) rather than raising, and the start is not checked.
     """
@@ -170,7 +205,7 @@ def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curva
     if bad.any():
         headings, lengths, curvatures = (np.where(bad[:, None], 0.0, a) for a in (headings, lengths, curvatures))
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]], dtype=float)
-    status, ends = _kernels.develop_ends(*surface._kernel_args, *surface.domain.kernel_arrays, y0, headings, lengths,
+    status, ends = _kernels.develop_ends(*surface._atlas_args, surface.chart_index, y0, headings, lengths,
                                          curvatures, *integrator_settings(surface, tolerance), MAX_STEPS)
     ok = (status == _kernels.OK) & ~bad
     ends[bad] = np.nan

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import GeodesicNotFound, InvalidInputError
+from ..errors import ChartDomainError, GeodesicNotFound, InvalidInputError, NumericalFailure
 from . import _kernels
 from .development import DEFAULT_TOLERANCE, develop, integrator_settings, plane_heading
 from .surface import Surface
@@ -33,6 +33,9 @@ class Geodesic:
     holonomy : ψ at the end of rolling it from ψ = 0 (= direction - end_direction).
     s, u, directions : dense samples (arc length, chart point, tangent angle) when
         asked for, else only the two ends.
+    end_chart : the chart (a Surface of the start's atlas) of ``end``, ``end_direction`` and
+        ``holonomy``: the start's unless the geodesic was asked to end ``anywhere``.
+    charts : (m,) index in the atlas of each sample's chart.
     """
 
     start: np.ndarray
@@ -44,6 +47,8 @@ class Geodesic:
     s: np.ndarray
     u: np.ndarray
     directions: np.ndarray
+    end_chart: Surface
+    charts: np.ndarray
 
     @property
     def initial_vector(self) -> np.ndarray:
@@ -52,28 +57,37 @@ class Geodesic:
 
 
 def exp_map(surface: Surface, u, direction: float, length: float, *,
-            tolerance: float = DEFAULT_TOLERANCE, max_step: float | None = None) -> Geodesic:
+            tolerance: float = DEFAULT_TOLERANCE, max_step: float | None = None, ends_in=None) -> Geodesic:
     """Follow the geodesic from ``u`` with Gauss-frame angle ``direction`` for ``length`` metres.
 
-    ``max_step`` (metres) asks for dense samples at most that far apart.
-    Raises :class:`~ompl_rolling.geometry.development.DevelopmentFailed` if the
-    geodesic leaves the chart's regular domain.
+    ``max_step`` (metres) asks for dense samples at most that far apart. The geodesic may
+    cross any point of the surface (through the charts of ``surface.atlas``); its end is given
+    in chart ``ends_in`` (default ``surface``; ``"any"``: in whichever chart has it, see
+    ``Geodesic.end_chart``).
+    Raises :class:`~ompl_rolling.geometry.development.DevelopmentFailed` if the end is outside
+    the domain of ``ends_in``.
     """
     if not np.isfinite(direction):
         raise InvalidInputError("direction", direction, "expected a finite angle")
     if not (np.isfinite(length) and length >= 0):
         raise InvalidInputError("length", length, "expected a finite non-negative length")
     dev = develop(surface, u, 0.0, (0.0, 0.0), [plane_heading(direction, 0.0)], [length],
-                  tolerance=tolerance, max_step=max_step)
+                  tolerance=tolerance, max_step=max_step, ends_in=ends_in)
     directions = direction - dev.psi
     return Geodesic(start=dev.u[0], direction=float(direction), length=float(length),
                     end=dev.final_u, end_direction=float(directions[-1]), holonomy=dev.final_psi,
-                    s=dev.s, u=dev.u, directions=directions)
+                    s=dev.s, u=dev.u, directions=directions, end_chart=surface.atlas[dev.final_chart],
+                    charts=dev.chart)
 
 
 def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
-            max_iterations: int = 30, max_step: float | None = None) -> Geodesic:
+            max_iterations: int = 30, max_step: float | None = None, to_chart: Surface | None = None) -> Geodesic:
     """The shortest geodesic from ``u_from`` to ``u_to``, by Newton shooting.
+
+    ``u_to`` is a point of chart ``to_chart`` (default ``surface``, the chart of ``u_from``;
+    another chart of ``surface.atlas`` for points that no one chart has). The geodesic is shot in
+    the chart of the atlas that has both points deepest inside its domain, and may cross any
+    point of the surface; it is returned from ``u_from`` in ``surface``, its end in ``to_chart``.
 
     ``tolerance`` is the allowed miss distance in metres (default 1e-11 × size).
     Newton's method starts from the first-order guess ``M_o Δu``. A geodesic shorter
@@ -88,12 +102,18 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
     GeodesicNotFound : no convergence from either end, or the geodesic found is
         provably not the shortest (or left the chart domain).
     """
+    to_chart = surface if to_chart is None else to_chart
     u_from = np.asarray(u_from, dtype=float)
     u_to = np.asarray(u_to, dtype=float)
     surface.check_in_domain(u_from, "u_from")
-    surface.check_in_domain(u_to, "u_to")
+    to_chart.check_in_domain(u_to, "u_to")
     if tolerance is None:
         tolerance = 1e-11 * surface.size
+    chart, a, b, turn = _common_chart(surface, u_from, to_chart, u_to)
+    if chart is not surface or to_chart is not surface:
+        # Solved in the common chart, then rolled again from u_from in its own (β_S = β_C + δ).
+        found = log_map(chart, a, b, tolerance=tolerance, max_iterations=max_iterations)
+        return exp_map(surface, u_from, found.direction + turn, found.length, max_step=max_step, ends_in=to_chart)
     where = f"from u = {np.round(u_from, 6).tolist()} to u = {np.round(u_to, 6).tolist()}"
     candidates = []
     forward = _shoot(surface, u_from, u_to, tolerance, max_iterations)
@@ -119,10 +139,34 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
     return exp_map(surface, u_from, direction, length, max_step=max_step)
 
 
+def _common_chart(surface: Surface, u_from, to_chart: Surface, u_to):
+    """(chart, u_from there, u_to there, δ at u_from from ``surface``'s x_o to that chart's): the
+    chart of the atlas with both points deepest inside its domain, preferring ``surface`` while it
+    has both away from its domain's edge."""
+    from .atlas import domain_depth, transition
+
+    best = None
+    for chart in surface.atlas:
+        try:
+            a, delta = transition(surface, chart, u_from, 0.0)
+            b, _ = transition(to_chart, chart, u_to, 0.0)
+        except (ChartDomainError, NumericalFailure):
+            continue
+        depth = min(domain_depth(chart, a), domain_depth(chart, b))
+        if chart is surface and to_chart is surface and depth >= _kernels.SWITCH_DEPTH:
+            return surface, u_from, u_to, 0.0
+        if best is None or depth > best[0]:
+            best = (depth, chart, a, b, float(delta))
+    if best is None:
+        raise GeodesicNotFound(f"no chart of {surface!r} has both u = {np.round(u_from, 6).tolist()} and "
+                               f"u = {np.round(u_to, 6).tolist()} (of {to_chart!r})")
+    return best[1], best[2], best[3], best[4]
+
+
 def _shoot(surface: Surface, u_from, u_to, tolerance: float, max_iterations: int):
     """(status, Gauss-frame initial vector, miss, iterations) of Newton shooting."""
     v_init = surface.forms(u_from).metric @ surface.domain.difference(u_to, u_from)
-    return _kernels.shoot(*surface._kernel_args, *surface.domain.kernel_arrays, u_from, u_to,
+    return _kernels.shoot(*surface._atlas_args, surface.chart_index, u_from, surface.chart_index, u_to,
                           v_init, *integrator_settings(surface), tolerance, max_iterations)
 
 

@@ -12,6 +12,7 @@ All point-wise methods are batched on leading axes: ``u`` has shape (..., 2).
 
 from __future__ import annotations
 
+import copy
 import math
 import numbers
 from dataclasses import dataclass
@@ -122,6 +123,26 @@ class Surface:
     max_curvature: float  # largest principal curvature, 1/metres
     _kernel_args: tuple[int, int, np.ndarray]
 
+    # -- the atlas: every chart of the same surface -----------------------------
+    @property
+    def atlas(self) -> tuple["Surface", ...]:
+        """Every chart of this surface, this one included, in the order the kernels number them
+        (one chart unless the surface has several: :func:`bind_atlas`)."""
+        return self.__dict__.get("_atlas", (self,))
+
+    @property
+    def chart_index(self) -> int:
+        """This chart's place in :attr:`atlas`."""
+        return self.__dict__.get("_chart_index", 0)
+
+    @property
+    def _atlas_args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The atlas as the development kernels take it: (kinds, chart addresses, table)."""
+        args = self.__dict__.get("_atlas_arrays")
+        if args is None:
+            args = self.__dict__["_atlas_arrays"] = _atlas_arrays(self.atlas)
+        return args
+
     # -- point-wise geometry -------------------------------------------------
     def derivatives(self, u) -> np.ndarray:
         """Chart derivatives (..., 6, 3): rows f, f_u, f_v, f_uu, f_uv, f_vv.
@@ -210,6 +231,28 @@ class Surface:
         return np.stack(np.meshgrid(a, b, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
+def bind_atlas(charts) -> None:
+    """Make ``charts`` (Surfaces of one surface) each other's atlas: every one's :attr:`~Surface.atlas`
+    is the tuple of them all, so that a development from any of them may go over to the others."""
+    charts = tuple(charts)
+    arrays = _atlas_arrays(charts)
+    for k, chart in enumerate(charts):
+        chart.__dict__.update(_atlas=charts, _chart_index=k, _atlas_arrays=arrays)
+
+
+def _atlas_arrays(charts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    kinds = np.array([c._kernel_args[0] for c in charts], dtype=np.int64)
+    addresses = np.array([c._kernel_args[1] for c in charts], dtype=np.int64)
+    table = np.zeros((len(charts), _kernels.ATLAS_COLUMNS))
+    for row, chart in zip(table, charts):
+        params = chart._kernel_args[2]
+        row[_kernels.PARAMS:_kernels.PARAMS + len(params)] = params
+        row[_kernels.LOWER:_kernels.LOWER + 2] = chart.domain.lower
+        row[_kernels.UPPER:_kernels.UPPER + 2] = chart.domain.upper
+        row[_kernels.PERIODIC:_kernels.PERIODIC + 2] = chart.domain.periodic
+    return kinds, addresses, table
+
+
 def _unit_normals(normal) -> np.ndarray:
     n = np.asarray(normal, dtype=float)
     norm = np.linalg.norm(n, axis=-1, keepdims=True) if n.shape[-1:] == (3,) else None
@@ -244,6 +287,10 @@ class Ellipsoid(Surface):
 
     Domain: ``pole_margin < u1 < π - pole_margin``; ``u2`` is an angle, periodic
     in [-π, π).
+
+    Its :attr:`atlas` has the two charts of the same kind with the poles on the other axes
+    (:meth:`with_poles_on`): together regular everywhere, and a motion goes through the poles of
+    one in the others.
     """
 
     def __init__(self, semi_axes, pole_margin: float = 0.02):
@@ -258,6 +305,12 @@ class Ellipsoid(Surface):
         self.size = float(axes.max())
         self.max_curvature = float(axes.max() / axes.min() ** 2)  # at the ends of the longest axis
         self.domain = ChartDomain((pole_margin, -math.pi), (math.pi - pole_margin, math.pi), (False, True))
+        charts = [self]
+        for axis in ((self.polar_axis + 1) % 3, (self.polar_axis + 2) % 3):
+            chart = copy.copy(self)
+            chart._set_polar_axis(axis)
+            charts.append(chart)
+        bind_atlas(charts)
 
     def _set_polar_axis(self, i: int) -> None:
         self.polar_axis = i
@@ -266,18 +319,15 @@ class Ellipsoid(Surface):
         self._kernel_args = (_kernels.ELLIPSOID, 0, np.array([a[i], a[j], a[k], float(i)]))
 
     def with_poles_on(self, axis: int) -> "Ellipsoid":
-        """The same ellipsoid in the latitude/longitude chart whose poles are the ends of body
-        axis ``axis`` (0, 1 or 2): another chart of the same surface, regular at this one's
-        poles (:func:`ompl_rolling.geometry.atlas.transition` carries a state across). Tasks,
-        trajectory files and the planner know the default chart only, for now."""
+        """The chart of this ellipsoid's atlas whose poles are the ends of body axis ``axis``
+        (0, 1 or 2): the latitude/longitude chart about that axis, regular at this one's poles
+        (:func:`ompl_rolling.geometry.atlas.transition` carries a state across)."""
         if axis not in (0, 1, 2):
             raise InvalidInputError("axis", axis, "expected a body axis: 0, 1 or 2")
-        chart = Ellipsoid(self.semi_axes, pole_margin=self.domain.lower[0])
-        chart._set_polar_axis(axis)
-        return chart
+        return next(chart for chart in self.atlas if chart.polar_axis == axis)
 
     def __repr__(self) -> str:
-        poles = "" if self.polar_axis == int(np.argmax(self.semi_axes)) else f", poles on axis {self.polar_axis}"
+        poles = "" if self.chart_index == 0 else f", poles on axis {self.polar_axis}"
         return f"Ellipsoid(semi_axes={self.semi_axes}{poles})"
 
     def support_chart(self, normal, u_guess=None) -> np.ndarray:
@@ -316,8 +366,8 @@ class Sphere(Ellipsoid):
     def __init__(self, radius: float, pole_margin: float = 0.02):
         if not (isinstance(radius, numbers.Real) and math.isfinite(radius) and radius > 0):
             raise InvalidInputError("radius", radius, "expected a finite positive length")
+        self.radius = float(radius)  # before the atlas's charts are copied from this one
         super().__init__((radius, radius, radius), pole_margin)
-        self.radius = float(radius)
 
     def __repr__(self) -> str:
         return f"Sphere(radius={self.radius})"

@@ -29,14 +29,34 @@ def plane_frame(psi) -> np.ndarray:
     return W
 
 
-def state_to_pose(surface: Surface, u, x, psi) -> tuple[np.ndarray, np.ndarray]:
-    """Poses (R (..., 3, 3), t (..., 3)) of states with u (..., 2), x (..., 2), psi (...)."""
-    forms = surface.forms(u)
-    R = plane_frame(psi) @ np.swapaxes(forms.frame, -1, -2)
+def state_to_pose(surface: Surface, u, x, psi, chart=None) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (R (..., 3, 3), t (..., 3)) of states with u (..., 2), x (..., 2), psi (...); ``chart``
+    (...,) is the index in ``surface.atlas`` of each state's chart (default: all of ``surface``)."""
+    point, frame = _point_and_frame(surface, u, chart)
+    R = plane_frame(psi) @ np.swapaxes(frame, -1, -2)
     x = np.asarray(x, dtype=float)
     plane_point = np.concatenate([x, np.zeros(x.shape[:-1] + (1,))], axis=-1)
-    t = plane_point - np.einsum("...ij,...j->...i", R, forms.point)
+    t = plane_point - np.einsum("...ij,...j->...i", R, point)
     return R, t
+
+
+def contact_points(surface: Surface, u, chart=None) -> np.ndarray:
+    """Body points (..., 3) of the contacts u (..., 2) of the charts ``chart`` (as in :func:`state_to_pose`)."""
+    return _point_and_frame(surface, u, chart)[0]
+
+
+def _point_and_frame(surface: Surface, u, chart):
+    u = np.asarray(u, dtype=float)
+    if chart is None or np.all(np.asarray(chart) == surface.chart_index):
+        forms = surface.forms(u)
+        return forms.point, forms.frame
+    chart = np.broadcast_to(np.asarray(chart), u.shape[:-1])
+    point, frame = np.empty(u.shape[:-1] + (3,)), np.empty(u.shape[:-1] + (3, 3))
+    for k in np.unique(chart):
+        rows = chart == k
+        forms = surface.atlas[int(k)].forms(u[rows])
+        point[rows], frame[rows] = forms.point, forms.frame
+    return point, frame
 
 
 def contact_state(surface: Surface, R, contact) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

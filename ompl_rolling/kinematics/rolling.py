@@ -12,7 +12,7 @@ from ..errors import InvalidInputError
 from ..geometry import _kernels
 from ..geometry.development import DEFAULT_TOLERANCE, DevelopmentFailed, develop
 from ..geometry.surface import Surface
-from .pose import state_to_pose
+from .pose import contact_points, state_to_pose
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,8 @@ class RolledPath:
     s : (m,) arc length rolled on the plane, metres.
     u : (m, 2), x : (m, 2), psi : (m,) the contact state at each sample.
     segment_ends : (n,) sample row of each segment's end.
+    chart : (m,) index in ``surface.atlas`` of each sample's chart, or None: all of ``surface``
+        (the segment ends always are: a development through another chart comes back).
     """
 
     surface: Surface
@@ -59,6 +61,7 @@ class RolledPath:
     x: np.ndarray
     psi: np.ndarray
     segment_ends: np.ndarray
+    chart: np.ndarray | None = None
 
     @property
     def final_state(self) -> RollingState:
@@ -66,7 +69,16 @@ class RolledPath:
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Body poses (R (m, 3, 3), t (m, 3)) at every sample."""
-        return state_to_pose(self.surface, self.u, self.x, self.psi)
+        return state_to_pose(self.surface, self.u, self.x, self.psi, self.chart)
+
+    def contact_points(self) -> np.ndarray:
+        """The contact on the body (m, 3) at every sample."""
+        return contact_points(self.surface, self.u, self.chart)
+
+    @property
+    def charts(self) -> np.ndarray:
+        """(m,) chart index of every sample (:attr:`chart`, filled in)."""
+        return np.full(len(self.s), self.surface.chart_index) if self.chart is None else self.chart
 
 
 def dense_sample_spacing(surface: Surface) -> float:
@@ -104,7 +116,7 @@ def roll_path(surface: Surface, state: RollingState, segments, *, max_step: floa
         max_step = dense_sample_spacing(surface)
     dev = develop(surface, state.u, state.psi, state.x, seg[:, 0], seg[:, 1], curv,
                   tolerance=tolerance, max_step=max_step)
-    return RolledPath(surface, dev.s, dev.u, dev.x, dev.psi, dev.segment_ends)
+    return RolledPath(surface, dev.s, dev.u, dev.x, dev.psi, dev.segment_ends, dev.chart)
 
 
 def roll_polyline(surface: Surface, state: RollingState, segments, **kwargs) -> RolledPath:

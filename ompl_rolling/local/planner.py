@@ -161,9 +161,10 @@ def plan_of_path(surface, start: RollingState, goal: RollingState, tolerance: Lo
     errors = {"u": float(np.linalg.norm(surface.point(final.u) - surface.point(goal.u))),
               "x": float(np.linalg.norm(final.x - goal.x)),
               "psi": abs(math.remainder(final.psi - goal.psi, 2 * math.pi))}
-    excursion = {"u": float(np.max(np.linalg.norm(surface.point(path.u) - surface.point(start.u), axis=1))),
+    ours = path.charts == surface.chart_index  # ψ of other charts (near this one's poles) is another angle
+    excursion = {"u": float(np.max(np.linalg.norm(path.contact_points() - surface.point(start.u), axis=1))),
                  "x": float(np.max(np.linalg.norm(path.x - start.x, axis=1))),
-                 "psi": float(np.max(np.abs(path.psi - start.psi)))}
+                 "psi": float(np.max(np.abs(path.psi[ours] - start.psi)))}
     return LocalPlan(start=start, goal=goal, tolerance=tolerance, segments=segments,
                      predicted=final if predicted is None else predicted, final=final, errors=errors,
                      excursion=excursion, maneuvers=maneuvers,

@@ -423,7 +423,7 @@ class RollingPlanner(PlanResultPlanner):
         problem, opts = self.problem, self.options
         segments = np.concatenate([plane_pieces(p.segments) for p in plans])
         path = assemble_plan(problem, problem.start, plans, {}, "", 0.0)
-        rolled = RolledPath(problem.surface, path.s, path.u, path.x, path.psi, path.segment_ends)
+        rolled = RolledPath(problem.surface, path.s, path.u, path.x, path.psi, path.segment_ends, path.chart)
         shortener = PlanShortener(problem.surface, problem.world, problem.start, problem.goal, problem.reached,
                                   dataclasses.replace(opts.shortcut, keep_clear=opts.steering.keep_clear),
                                   max_step=self._max_step())
@@ -635,7 +635,7 @@ def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: Rolling
         path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
     elif path is None or path.samples != len(plan.s):
         path = _OmplPath(si, rolling_space)
-        path.add(plan.u, plan.x, plan.psi)
+        path.add(plan.u, plan.x, plan.psi, plan.chart)
     goal_state = si.allocState()
     rolling_space.write(goal_state, goal)
     pdef.addSolutionPath(path.path, plan.status != "exact", float(si.distance(path.state, goal_state)), name)
@@ -673,13 +673,18 @@ class _OmplPath:
         """Append a local plan's samples; each plan starts where the previous one ended, and
         its repeated first sample is dropped (as :func:`.result.assemble_plan` does)."""
         first = 0 if self.samples == 0 else 1
-        self.add(plan.path.u[first:], plan.path.x[first:], plan.path.psi[first:])
+        chart = None if plan.path.chart is None else plan.path.chart[first:]
+        self.add(plan.path.u[first:], plan.path.x[first:], plan.path.psi[first:], chart)
 
-    def add(self, u, x, psi) -> None:
+    def add(self, u, x, psi, chart=None) -> None:
         # What RollingSpace.write does, for all samples at once (ten times faster than calling
         # it per sample). Plain columns of floats zipped, not a list per row: those would set
         # off the garbage collector, which is slow in a heap the size numba leaves.
-        u = self.rolling_space.surface.domain.wrap(u)
+        surface = self.rolling_space.surface
+        if chart is not None:  # the space is of one chart: samples of others (near its poles) are left out
+            ours = np.asarray(chart) == surface.chart_index
+            u, x, psi = np.asarray(u)[ours], np.asarray(x)[ours], np.asarray(psi)[ours]
+        u = surface.domain.wrap(u)
         x = np.asarray(x)
         columns = [c.tolist() for c in (u[:, 0], u[:, 1], x[:, 0], x[:, 1], wrap_angle(psi))]
         state, path, set_values = self.state, self.path, self.rolling_space.set_values

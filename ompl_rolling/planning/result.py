@@ -24,6 +24,8 @@ class RollingPlan:
     segments : (n, 3) plane pieces (heading rad, length m, curvature 1/m; 0 for straight
         segments) rolled from ``start``.
     s, u, x, psi : dense samples (arc length; chart point; plane contact; ψ).
+    chart : (m,) index in ``surface.atlas`` of each sample's chart, or None: all of ``surface``
+        (samples the plan's chart does not have, near its poles, are in another chart).
     stats : planning time (s), rolled length (m), corners (where the plane contact stops and
         leaves in a new direction), maneuvers, predicted maneuvers, local plans, rejected local
         plans, replans, collision checks, the direct search and the optimization,
@@ -54,6 +56,7 @@ class RollingPlan:
     stats: dict = field(default_factory=dict)
     reason: str = ""
     t: np.ndarray | None = None
+    chart: np.ndarray | None = None
 
     @property
     def final_state(self) -> RollingState:
@@ -61,7 +64,12 @@ class RollingPlan:
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Body poses (R (m, 3, 3), t (m, 3)) at every sample."""
-        return state_to_pose(self.surface, self.u, self.x, self.psi)
+        return state_to_pose(self.surface, self.u, self.x, self.psi, self.chart)
+
+    @property
+    def charts(self) -> np.ndarray:
+        """(m,) chart index of every sample (:attr:`chart`, filled in)."""
+        return np.full(len(self.s), self.surface.chart_index) if self.chart is None else self.chart
 
     def timed(self, limits=None) -> "RollingPlan":
         """This plan with a time for every sample: the fastest execution within ``limits``
@@ -130,10 +138,12 @@ def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str,
         u = joined([p.path.u for p in plans])
         x = joined([p.path.x for p in plans])
         psi = joined([p.path.psi for p in plans])
+        chart = joined([p.path.charts for p in plans])
         final = plans[-1].final
     else:
         segments = np.empty((0, 3))
         s, u, x, psi = np.zeros(1), start.u[None, :], start.x[None, :], np.array([start.psi])
+        chart = np.full(1, surface.chart_index)
         final = start
     errors = problem.errors(final)
     exact = errors["position"] <= problem.position_tolerance and errors["orientation"] <= problem.orientation_tolerance
@@ -143,4 +153,4 @@ def assemble_plan(problem, start: RollingState, plans, stats: dict, reason: str,
              "local_plans": len(plans), **stats}
     return RollingPlan(surface=surface, start=start, goal=problem.goal, status="exact" if exact else "approximate",
                        final_error=errors, segments=segments, s=s, u=u, x=x, psi=psi, stats=stats,
-                       reason="" if exact else reason)
+                       reason="" if exact else reason, chart=None if np.all(chart == surface.chart_index) else chart)
