@@ -30,6 +30,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_local.py --out benchmarks/results/local.json
 	$(PY) benchmarks/bench_planning.py --out benchmarks/results/planning.json
 	$(PY) benchmarks/bench_startup.py --out benchmarks/results/startup.json
+	$(PY) benchmarks/bench_atlas.py --out benchmarks/results/atlas.json
 	$(VENV)/bin/ompl-rolling bench configs/corridor.yaml configs/bench/clutter --planners LocalLocal-pair \
 	    --runs 10 --jobs 2 --out benchmarks/results/targets
 	$(VENV)/bin/ompl-rolling bench configs/bench/free_space --planners LocalLocal-pair,Continuation \

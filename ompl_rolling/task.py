@@ -166,7 +166,9 @@ class Task:
 
     Attributes
     ----------
-    surface : the rolling object.
+    surface : the rolling object, as the chart of its atlas that start and goal are states of
+        (its first, unless a physical start or goal rests near the edge of that one's domain:
+        then the chart that has both deepest inside; see :func:`planning_chart`).
     world : obstacles and bounds.
     start, goal : RollingState.
     start_pose, goal_pose : (R (3, 3) body to world, contact (2,) on the plane, m).
@@ -412,6 +414,7 @@ def parse_task(mapping, base_dir=None, source: str = "<mapping>") -> Task:
     obstacles = [p.obstacle(f"workspace.obstacles[{i}]", raw) for i, raw in enumerate(raw_obstacles)]
     world = World(surface, obstacles, bounds)
 
+    surface = p.planning_chart(surface, top["start"], top["goal"])
     start, start_pose, start_field = p.state("start", top["start"], surface)
     goal, goal_pose, goal_field = p.state("goal", top["goal"], surface)
 
@@ -442,6 +445,26 @@ class _UserCodeError(Exception):
 #: Surfaces made by user modules, by (file, its SHA-256, function, parameters): a task loaded
 #: again (each run of a benchmark) reuses the surface instead of compiling its chart again.
 _USER_SURFACES: dict = {}
+
+
+def planning_chart(surface: Surface, downs) -> Surface:
+    """The chart of ``surface.atlas`` to plan in for contacts whose outward normals are ``downs``
+    (body frame): ``surface``, unless one is near the edge of its domain (where the development
+    would leave it), then the chart that has them all deepest inside its domain."""
+    from .geometry._kernels import SWITCH_DEPTH
+    from .geometry.atlas import domain_depth
+
+    best = None
+    for chart in surface.atlas:
+        try:
+            depth = min(float(domain_depth(chart, chart.support_chart(n))) for n in downs)
+        except (ChartDomainError, NumericalFailure):
+            continue
+        if chart is surface and depth >= SWITCH_DEPTH:
+            return surface
+        if best is None or depth > best[0]:
+            best = (depth, chart)
+    return surface if best is None else best[1]
 
 
 def _user_surface(path: Path, module_name: str, function: str, parameters: dict) -> Surface:
@@ -616,6 +639,18 @@ class _Parser:
             kwargs["file"] = os.path.join(self.base_dir, os.path.expanduser(kwargs["file"]))
         with self.under(path):
             return cls(**kwargs)
+
+    def planning_chart(self, surface: Surface, *states) -> Surface:
+        """The chart of the object's atlas that the task's states are given in: its first for
+        chart states (u, x, psi); for physical ones, :func:`planning_chart` of their contacts."""
+        downs = []
+        for name, raw in zip(("start", "goal"), states):
+            if not (isinstance(raw, dict) and "orientation" in raw) or any(k in raw for k in fmt.CHART_STATE.required):
+                return surface
+            with warnings.catch_warnings():  # (said once, when the state is read)
+                warnings.simplefilter("ignore", InputWarning)
+                downs.append(-self.orientation(f"{name}.orientation", raw["orientation"])[2])
+        return planning_chart(surface, downs)
 
     def state(self, name: str, raw, surface: Surface):
         """(RollingState, (R, contact), the contact's field path)."""

@@ -140,6 +140,9 @@ TRAJECTORY_SUFFIXES = (".json", ".json.gz", ".npz")
 #: The columns of an ``.npz`` trajectory (each an array with a row per sample), and ``t``
 #: when the samples are timed.
 NPZ_COLUMNS = ("s", "position", "quaternion", "contact", "u", "psi")
+#: Columns a sample may have, in every kind of file: its time, and the chart of its ``u`` (the
+#: index in the object's atlas; a file without it has every ``u`` in the first chart).
+_OPTIONAL_COLUMNS = ("t", "chart")
 
 
 def trajectory_suffix(path) -> str | None:
@@ -159,14 +162,15 @@ def trajectory_stem(path) -> Path:
 def write_trajectory(document: dict, destination) -> Path:
     """Write a trajectory document atomically, in the kind its suffix names: ``.json``,
     ``.json.gz`` (the same JSON, gzip-compressed) or ``.npz`` (numpy arrays: the columns
-    :data:`NPZ_COLUMNS` (and ``t``), and ``document``, the rest of the document as JSON text)."""
+    :data:`NPZ_COLUMNS` (and ``t``, ``chart`` when the samples have them), and ``document``, the
+    rest of the document as JSON text)."""
     kind = trajectory_suffix(destination)
     if kind == ".json.gz":
         return write_bytes_atomic(gzip.compress(_compact_json(document).encode(), compresslevel=6, mtime=0),
                                   destination)
     if kind == ".npz":
         samples = document["samples"]
-        columns = NPZ_COLUMNS + (("t",) if samples and "t" in samples[0] else ())
+        columns = NPZ_COLUMNS + tuple(key for key in _OPTIONAL_COLUMNS if samples and key in samples[0])
         arrays = {key: np.array([sample[key] for sample in samples], dtype=float) for key in columns}
         rest = {k: v for k, v in document.items() if k != "samples"}
         buffer = io.BytesIO()
@@ -420,7 +424,7 @@ def _npz_document(source: str, bad) -> dict:
         document = json.loads(str(arrays["document"]))
         if not isinstance(document, dict):
             raise bad("not a trajectory file: its 'document' is not a JSON object")
-        columns = {key: arrays[key] for key in NPZ_COLUMNS + ("t",) if key in arrays.files}
+        columns = {key: arrays[key] for key in NPZ_COLUMNS + _OPTIONAL_COLUMNS if key in arrays.files}
     lengths = {len(v) for v in columns.values()}
     if len(lengths) > 1:
         raise bad(f"the arrays have different lengths: { {k: len(v) for k, v in columns.items()} }")

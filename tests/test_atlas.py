@@ -106,3 +106,44 @@ def test_a_users_charts_of_one_surface_agree_and_carry_a_state_across():
     R2, t2 = state_to_pose(on_x, u2, np.zeros((3, 2)), psi2)
     assert np.max(rotation_angle(R, R2)) < 1e-9
     np.testing.assert_allclose(t2, t, atol=1e-10)
+
+
+def test_a_users_atlas_rolls_through_the_poles_of_its_first_chart():
+    """Two of a user's charts joined into an atlas (checked to agree; one of another ellipsoid
+    is refused): a geodesic over the first chart's pole goes on in the second (the compiled
+    transition finds the point by its normal) and ends where the built-in ellipsoid's does."""
+    from ompl_rolling.geometry.atlas import join_charts
+    from ompl_rolling.geometry.geodesics import exp_map
+    from ompl_rolling.geometry.surface import Ellipsoid
+
+    axes = (0.12, 0.10, 0.08)
+    with pytest.raises(InvalidInputError, match="not charts of one surface"):
+        join_charts([ellipsoid_chart(axes, 2), ellipsoid_chart((0.12, 0.10, 0.085), 0)], samples=8)
+    user = join_charts([ellipsoid_chart(axes, 2), ellipsoid_chart(axes, 0)], samples=8)
+    assert len(user.atlas) == 2 and user.atlas[1].chart_index == 1
+    builtin = Ellipsoid(axes).with_poles_on(2)  # the same chart as the user's first
+    u0 = np.array([0.6, 0.3])
+    mine = exp_map(user, u0, math.pi, 0.25, ends_in="any", max_step=2e-3)
+    theirs = exp_map(builtin, u0, math.pi, 0.25, ends_in="any")
+    assert set(mine.charts.tolist()) == {0, 1}  # over the pole at u1 = 0: in the other chart there
+    assert mine.end_chart is user  # and back
+    np.testing.assert_allclose(user.point(mine.end), theirs.end_chart.point(theirs.end), atol=1e-8)
+
+
+@pytest.mark.parametrize("name", ["spheroid", "triaxial"])
+def test_the_compiled_transition_is_the_documented_one(name, request):
+    """The development's own transition (``_kernels._transition``) gives ψ' = ψ + δ as
+    :func:`transition` does, and the same point."""
+    from ompl_rolling.geometry import _kernels
+
+    surface = request.getfixturevalue(name)
+    other = other_chart(surface)
+    u = in_both(surface, other, 10, seed=3)
+    psi = np.linspace(-3.0, 3.0, len(u))
+    expected_u, expected_psi = transition(surface, other, u, psi)
+    for (u1, u2), p, eu, ep in zip(u, psi, expected_u, expected_psi):
+        y = np.empty(5)
+        assert _kernels._transition_scratch(*surface._atlas_args, surface.chart_index, np.array([u1, u2, p, 0.1, 0.2]),
+                                            other.chart_index, y)
+        np.testing.assert_allclose(y[:2], eu, atol=1e-12)
+        assert y[2] == pytest.approx(ep, abs=1e-12) and list(y[3:]) == [0.1, 0.2]

@@ -152,8 +152,6 @@ TABLE = {
     "impossible_goal_outside_bounds.yaml": bad(
         "goal.contact: contact outside the workspace bounds x in [-1.0, 1.0], y in [-1.0, 1.0]", "(got [1.25, 0.0])"),
     "impossible_chart_u_outside_domain.yaml": bad("goal.u: contact outside the chart domain", "(got [0.01, 1.0])"),
-    "impossible_resting_on_chart_pole.yaml": bad("goal: resting contact outside the chart domain", "pole",
-                                                 "'orientation': [0, -0.7071068, 0, 0.7071068]"),
 }
 
 #: Seconds a hanging case may take in its subprocess (import ~2 s; a fixed loader is instant).

@@ -250,7 +250,9 @@ def test_under_simple_setup_and_benchmark(tmp_path, monkeypatch, free_ball):
     ss.clear()  # the solutions of earlier tests
     ss.setPlanner(planner)
     assert ss.solve(1.0) and ss.haveSolutionPath() and not ss.haveExactSolutionPath()
-    assert len(ss.getSolutionPath().getStates()) == len(planner.result.s) > 100
+    # Every sample, but those of other charts than the space's (near its poles: see _OmplPath.add).
+    ours = int(np.count_nonzero(planner.result.charts == setup.rolling_space.surface.chart_index))
+    assert len(ss.getSolutionPath().getStates()) == ours > 100
     benchmark = ot.Benchmark(ss, "ball-control")
     benchmark.addPlanner(ControlBaselinePlanner(setup.si, setup.rolling_space, setup.problem,
                                                 ControlPlannerOptions("EST")))

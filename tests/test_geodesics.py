@@ -8,6 +8,7 @@ import pytest
 from ompl_rolling.errors import GeodesicNotFound
 from ompl_rolling.geometry.development import DevelopmentFailed
 from ompl_rolling.geometry.geodesics import exp_map, log_map, parallel_transport
+from ompl_rolling.kinematics.pose import point_and_frame
 
 from conftest import bottom_of, random_interior_points
 
@@ -35,8 +36,7 @@ def test_clairaut_relation_on_the_spheroid(spheroid):
     rng = np.random.default_rng(11)
     for u in random_interior_points(spheroid, 10, rng, margin=0.6):
         g = exp_map(spheroid, u, rng.uniform(-math.pi, math.pi), 0.25, max_step=0.002)
-        p = spheroid.point(g.u)
-        frame = spheroid.frame(g.u)
+        p, frame = point_and_frame(spheroid, g.u, g.charts)  # (samples near the chart's poles are of others)
         t = np.cos(g.directions)[:, None] * frame[..., 0] + np.sin(g.directions)[:, None] * frame[..., 1]
         clairaut = np.cross(p, t)[:, 2]
         assert len(clairaut) > 100

@@ -118,16 +118,20 @@ def test_the_shipped_corridor_variants_solve(name):
 
 @pytest.mark.parametrize("name", ["free_sphere_11", "free_sphere_15"])
 def test_a_goal_contact_near_the_charts_pole(name):
-    """The ball's goal contact is 0.16 or 0.32 rad from a pole of its chart, where the loops
-    must be small to stay in the chart: without the direct connection, the route or the
-    steering still get there exactly, and the shortening makes the plan short."""
+    """The ball's goal contact is 0.16 or 0.32 rad from a pole of its first chart: the task is
+    planned in another chart of its atlas, which has it deep inside; without the direct
+    connection, the route or the steering get there exactly, and the shortening makes the plan
+    short."""
     from pathlib import Path
 
     from ompl_rolling.task import load_task
 
     task = load_task(Path(__file__).resolve().parents[1] / "configs" / "bench" / "free_space" / f"{name}.yaml")
-    lower, upper = task.surface.domain.lower[0], task.surface.domain.upper[0]
-    assert min(task.goal.u[0] - lower, upper - task.goal.u[0]) < 0.35  # rad: the goal contact is near a pole
+    first = task.surface.atlas[0]
+    goal_u = first.support_chart(-task.goal_pose[0][2])  # the goal contact in the first chart
+    lower, upper = first.domain.lower[0], first.domain.upper[0]
+    assert min(goal_u[0] - lower, upper - goal_u[0]) < 0.35  # rad: the goal contact is near its pole
+    assert task.surface is not first
     setup = RollingSetup.from_task(task)
     setup.set_planner("RRTConnect", direct=False)
     plan = setup.solve(time=60.0, seed=task.planner.seed)  # RRTConnect: the first γ found

@@ -207,14 +207,14 @@ def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):
 @pytest.mark.parametrize("name", ["sphere", "triaxial"])
 def test_many_paths_in_one_call_roll_as_each_alone(name, request):
     """develop_ends (one call for many paths, as finite-difference Jacobians roll them) gives
-    each path's segment ends bit for bit as develop does; a path with an end outside the chart
-    (at its pole), or with a non-finite or negative value, fails alone."""
+    each path's segment ends bit for bit as develop does, each in its chart; a path whose last end
+    is outside the start's chart (at its pole), or with a non-finite or negative value, fails alone."""
     from ompl_rolling.geometry.development import develop, develop_ends
 
     surface = request.getfixturevalue(name)
     u0 = bottom_of(surface)
     rng = np.random.default_rng(8)
-    H, L, K = rng.uniform(-3, 3, (7, 5)), rng.uniform(0.0, 0.1, (7, 5)), rng.normal(0.0, 8.0, (7, 5))
+    H, L, K = rng.uniform(-3, 3, (8, 5)), rng.uniform(0.0, 0.1, (8, 5)), rng.normal(0.0, 8.0, (8, 5))
     L[1, 2] = 0.0  # a piece of zero length
     H[2, 0], L[3, 1] = math.nan, -0.01
     # Along x_o (β = 0, so α = -ψ): the meridian of the x-z plane, to the chart's pole at -a e_x (a
@@ -224,11 +224,14 @@ def test_many_paths_in_one_call_roll_as_each_alone(name, request):
     quarter = float(np.trapezoid(np.hypot(a * np.sin(t), c * np.cos(t)), t))
     H[4], L[4], K[4] = -0.4, [quarter, 0, 0, 0, 0], 0.0
     H[6], L[6], K[6] = -0.4, [3.0, 0, 0, 0, 0], 0.0
-    ok, ends = develop_ends(surface, u0, 0.4, [0.1, 0.2], H, L, K)
-    assert ok.tolist() == [True, True, False, False, False, True, True]
+    H[7], L[7], K[7] = -0.4, [quarter, quarter, 0, 0, 0], 0.0  # a segment ends at the pole, the last past it
+    ok, ends, charts = develop_ends(surface, u0, 0.4, [0.1, 0.2], H, L, K)
+    assert ok.tolist() == [True, True, False, False, False, True, True, True]
+    assert charts[7].tolist() == [0, charts[7, 1], 0, 0, 0, 0] and charts[7, 1] != 0
     for r in np.flatnonzero(ok):
-        one = develop(surface, u0, 0.4, [0.1, 0.2], H[r], L[r], K[r])
+        one = develop(surface, u0, 0.4, [0.1, 0.2], H[r], L[r], K[r], ends_in="any")
         rows = np.concatenate([[0], one.segment_ends])
+        np.testing.assert_array_equal(charts[r], one.chart[rows])
         np.testing.assert_array_equal(surface.domain.wrap(ends[r][:, :2]), one.u[rows])  # u2 comes unwrapped
         np.testing.assert_array_equal(ends[r][:, 2], one.psi[rows])
         np.testing.assert_array_equal(ends[r][:, 3:], one.x[rows])

@@ -20,7 +20,7 @@ BAD = sorted((ROOT / "tests/data/bad_tasks").glob("*.yaml"))
 #: Bad files only the parser can refuse: the task's geometry, files, ordered bounds, NaN (no
 #: JSON number, and no schema bound refuses it), unit quaternions, sizes below a micrometre.
 PARSER_ONLY = {"bounds_x_reversed", "bounds_y_empty", "impossible_chart_u_outside_domain", "impossible_goal_in_cylinder",
-               "impossible_goal_in_wall", "impossible_goal_outside_bounds", "impossible_resting_on_chart_pole",
+               "impossible_goal_in_wall", "impossible_goal_outside_bounds",
                "impossible_start_in_box", "impossible_too_tall_for_ceiling", "mesh_file_not_a_mesh",
                "mesh_missing_file", "nan_box_yaw", "nan_quaternion", "nan_semi_axis", "quaternion_not_unit_goal",
                "quaternion_zero_start", "size_sphere_tiny"}

@@ -304,10 +304,7 @@ IMPOSSIBLE = [
      ["goal.contact: contact outside the workspace bounds x in [-0.3, 1.5]", "[1.6, 0.0]"]),
     (_set("start", {"u": list(BOTTOM), "x": [0.0, -0.3], "psi": 0.0}),
      ["start.x: contact outside the workspace bounds", "[0.0, -0.3]"]),
-    # outside the chart's domain: resting on an end of the longest axis (the chart's poles)
-    (_chain(_set("object.semi_axes", [0.12, 0.09, 0.06]), _set("workspace.obstacles", []),
-            _set("start.orientation", [0, 0.7071068, 0, 0.7071068])),  # resting on the +x end
-     ["start: resting contact outside the chart domain: ", "pole"]),
+    # outside the chart's domain (a resting contact there is planned in another chart: test_anywhere)
     (_set("start", {"u": [0.0, 0.0], "x": [0.0, 0.0], "psi": 0.0}),
      ["start.u: contact outside the chart domain", "[0.0, 0.0]"]),
 ]

@@ -45,6 +45,8 @@ ATLAS_COLUMNS = 10
 #: The development leaves a chart for another of the atlas when the contact comes within this
 #: fraction of a bounded coordinate's range of its domain's edge (the other chart has it deeper).
 SWITCH_DEPTH = 0.1
+#: ... and comes back to the start's chart where that one has it at least this deep.
+RETURN_DEPTH = 0.15
 #: Sample rows of a development: (s, u1, u2, ψ, x1, x2, chart).
 SAMPLE_COLUMNS = 7
 
@@ -310,9 +312,9 @@ _E = _B - np.array([5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0,
 
 
 @njit(cache=True)
-def _chart_rates(kinds, charts, table, c, y, alpha, D, rate):
-    """Contact rates at state y of chart c of an atlas (:func:`contact_rates`)."""
-    surface_derivs(kinds[c], charts[c], table[c, PARAMS:LOWER], y[U1], y[U2], D)
+def _rates(kind, chart, params, y, alpha, D, rate):
+    """Contact rates at state y (:func:`contact_rates`) of the chart (kind, chart, params)."""
+    surface_derivs(kind, chart, params, y[U1], y[U2], D)
     return contact_rates(D, y[PSI], alpha, rate)
 
 
@@ -426,26 +428,58 @@ def _transition(kinds, charts, table, c, y, c_new, y_new, D, F, F2, M, K, T, G):
 
 
 @njit(cache=True)
-def _switch(kinds, charts, table, c, y):
-    """The chart of the atlas in which the state y of chart c is deepest inside, if deeper than in
-    c: ``(chart, its state)``; ``(c, y)`` otherwise."""
-    D = np.empty((6, 3))
-    F = np.empty((3, 3))
-    F2 = np.empty((3, 3))
-    M = np.empty((2, 2))
-    K = np.empty((2, 2))
-    T = np.empty(2)
-    G = np.empty((2, 2, 2))
-    best, best_y = c, y.copy()
-    best_depth = _depth(table, c, y[U1], y[U2])
-    y_try = np.empty(STATE_SIZE)
-    for other in range(kinds.shape[0]):
-        if other != c and _transition(kinds, charts, table, c, y, other, y_try, D, F, F2, M, K, T, G):
-            depth = _depth(table, other, y_try[U1], y_try[U2])
-            if depth > best_depth:
-                best, best_depth = other, depth
-                best_y[:] = y_try
-    return best, best_y
+def _ellipsoid_depth(table, c, q):
+    """:func:`_depth` in chart c, an ellipsoid's, of the body point q (its u2 is periodic)."""
+    p = table[c, PARAMS:LOWER]
+    i = int(p[3])
+    j = (i + 1) % 3
+    k = (i + 2) % 3
+    return _depth(table, c, math.atan2(math.hypot(q[j] / p[1], q[k] / p[2]), q[i] / p[0]), 0.0)
+
+
+@njit(cache=True)
+def _rechart(kinds, charts, table, c, y, D, home, offset):
+    """The chart to go on in from state y of chart c (D: its chart derivatives there), and the
+    state in it: ``(chart, state, offset, switched)``. Back in ``home`` where it has the contact
+    at least :data:`RETURN_DEPTH` deep (looked up from the body point, for ellipsoids' charts);
+    else, within :data:`SWITCH_DEPTH` of the edge of c's domain, the chart that has it deepest.
+    ``offset`` (what the switches so far added to ψ, negated) keeps ψ + offset continuous, and a
+    state back in home takes the branch of ψ nearest to that."""
+    depth = _depth(table, c, y[U1], y[U2])
+    ellipsoids = kinds[c] == ELLIPSOID and kinds[home] == ELLIPSOID
+    target = c
+    if c != home and ellipsoids and _ellipsoid_depth(table, home, D[0]) >= RETURN_DEPTH:
+        target = home
+    elif depth < SWITCH_DEPTH:
+        if ellipsoids:
+            for other in range(kinds.shape[0]):
+                if kinds[other] == ELLIPSOID:
+                    d = _ellipsoid_depth(table, other, D[0])
+                    if d > depth:
+                        target, depth = other, d
+        else:
+            y_try = np.empty(STATE_SIZE)
+            for other in range(kinds.shape[0]):
+                if other != c and _transition_scratch(kinds, charts, table, c, y, other, y_try):
+                    d = _depth(table, other, y_try[U1], y_try[U2])
+                    if d > depth:
+                        target, depth = other, d
+    if target == c:
+        return c, y, offset, False
+    y_new = np.empty(STATE_SIZE)
+    if not _transition_scratch(kinds, charts, table, c, y, target, y_new):
+        return c, y, offset, False
+    if target == home:
+        continued = y[PSI] + offset
+        y_new[PSI] = continued + _angle_difference(y_new[PSI], continued)
+    return target, y_new, offset + y[PSI] - y_new[PSI], True
+
+
+@njit(cache=True)
+def _transition_scratch(kinds, charts, table, c, y, c_new, y_new):
+    """:func:`_transition` with its own work arrays (a switch is rare)."""
+    return _transition(kinds, charts, table, c, y, c_new, y_new, np.empty((6, 3)), np.empty((3, 3)),
+                       np.empty((3, 3)), np.empty((2, 2)), np.empty((2, 2)), np.empty(2), np.empty((2, 2, 2)))
 
 
 @njit(cache=True)
@@ -477,32 +511,28 @@ def _record(samples, n, s, y, c, offset):
 
 
 @njit(cache=True)
-def _to_home(kinds, charts, table, home, samples, n, y, c, offset):
-    """Every sample of another chart expressed in chart ``home`` where that chart has it inside its
-    domain, and so the final state (y of chart c): ``(y, c)`` in home if it can be. ψ keeps the
-    branch nearest to ψ + offset, the continuation of ψ across the switches."""
-    D = np.empty((6, 3))
-    F = np.empty((3, 3))
-    F2 = np.empty((3, 3))
-    M = np.empty((2, 2))
-    K = np.empty((2, 2))
-    T = np.empty(2)
-    G = np.empty((2, 2, 2))
+def _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset):
+    """Every segment end (``seg_rows``, -1 for those not reached) of another chart expressed in chart
+    ``home`` where that chart has it inside its domain, and so the final state (y of chart c):
+    ``(y, c, rows)``, y in home if it can be, and how many of the n samples are not in home. ψ keeps the branch nearest to ψ + offset, the continuation
+    of ψ across the switches."""
     y_home = np.empty(STATE_SIZE)
-    for r in range(n):
-        chart = int(samples[r, 1 + STATE_SIZE])
-        if chart != home and _transition(kinds, charts, table, chart, samples[r, 1:1 + STATE_SIZE], home, y_home,
-                                         D, F, F2, M, K, T, G):
+    for r in seg_rows:
+        if r >= 0 and int(samples[r, 1 + STATE_SIZE]) != home and _transition_scratch(
+                kinds, charts, table, int(samples[r, 1 + STATE_SIZE]), samples[r, 1:1 + STATE_SIZE], home, y_home):
             continued = samples[r, 1 + PSI] + samples[r, 2 + STATE_SIZE]
             y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
             samples[r, 1:1 + STATE_SIZE] = y_home
             samples[r, 1 + STATE_SIZE] = home
-            samples[r, 2 + STATE_SIZE] = 0.0
-    if c != home and _transition(kinds, charts, table, c, y, home, y_home, D, F, F2, M, K, T, G):
+    away = 0
+    for r in range(n):
+        if samples[r, 1 + STATE_SIZE] != home:
+            away += 1
+    if c != home and _transition_scratch(kinds, charts, table, c, y, home, y_home):
         continued = y[PSI] + offset
         y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
-        return y_home, home
-    return y, c
+        return y_home, home, away
+    return y, c, away
 
 
 @njit(cache=True)
@@ -518,12 +548,12 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
     goes on in the chart of the atlas that has it deepest inside (:func:`_transition`); an atlas
     of one chart stops there, with ``LEFT_DOMAIN``, as soon as the contact leaves the domain.
 
-    Returns ``(status, y_end, chart_end, samples, segment_end_rows, s_reached)``: ``samples``
+    Returns ``(status, y_end, chart_end, samples, segment_end_rows, s_reached, away)``: ``samples``
     (m, 8) holds rows (s, u1, u2, ψ, x1, x2, chart, ψ offset): the start, every segment end and,
     when ``record``, every accepted step (so that consecutive samples are at most ``max_step``
     apart); ``segment_end_rows[k]`` is the row of the end of segment k. Rows and the end are
-    given in chart ``home`` wherever its domain has them (:func:`_to_home`). Periodic chart
-    coordinates are not wrapped here.
+    given in chart ``home`` wherever its domain has them (:func:`_to_home`); ``away`` counts the
+    samples of other charts. Periodic chart coordinates are not wrapped here.
     """
     if kinds[c0] == ELLIPSOID and table[c0, 0] == table[c0, 1] and table[c0, 1] == table[c0, 2]:
         return _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
@@ -540,10 +570,10 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
     c = c0
     offset = 0.0
     samples, n = _record(samples, 0, 0.0, y, c, offset)
-    if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
-        c_new, y_switched = _switch(kinds, charts, table, c, y)
-        offset += y[PSI] - y_switched[PSI]
-        c, y = c_new, y_switched
+    if atlas:
+        surface_derivs(kinds[c], charts[c], table[c, PARAMS:LOWER], y[U1], y[U2], D)
+        c, y, offset, _ = _rechart(kinds, charts, table, c, y, D, home, offset)
+    kind, address, params = kinds[c], charts[c], table[c, PARAMS:LOWER]  # chart c's, for the rates
     s_total = 0.0
     h = h_init
     steps = 0
@@ -552,13 +582,13 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
         a0 = headings[seg]
         kap = curvatures[seg]
         sigma = 0.0
-        if not _chart_rates(kinds, charts, table, c, y, a0, D, k_stage[0]):
-            y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total
+        if not _rates(kind, address, params, y, a0, D, k_stage[0]):
+            y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total, away
         while sigma < length:
             if steps >= max_steps:
-                y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma
+                y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma, away
             # h is the proposed step; h_try is clamped to max_step and the segment end.
             h_try = min(h, max_step)
             last = sigma + h_try >= length * (1.0 - 1e-14)
@@ -572,8 +602,7 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                     for j in range(st):
                         acc += _A[st, j] * k_stage[j, m]
                     y_stage[m] = y[m] + h_try * acc
-                ok = _chart_rates(kinds, charts, table, c, y_stage, a0 + kap * (sigma + _C[st] * h_try), D,
-                                  k_stage[st])
+                ok = _rates(kind, address, params, y_stage, a0 + kap * (sigma + _C[st] * h_try), D, k_stage[st])
                 if not ok:
                     break
             if ok:
@@ -589,8 +618,10 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                         err = e
                 if not err < 1e10:
                     err = 1e10
-                if atlas and err <= 1.0 and not _depth(table, c, y_new[U1], y_new[U2]) > 0.0:
-                    beyond = True  # past the domain's edge: a shorter step, to switch charts before it
+                if atlas and kinds[c] != ELLIPSOID and err <= 1.0 and not _depth(table, c, y_new[U1], y_new[U2]) > 0.0:
+                    # Past the edge of a user's domain, where the chart may not be regular: a shorter
+                    # step, to switch charts before it. (An ellipsoid's chart is regular but at its poles.)
+                    beyond = True
                     err = 1e10
             else:
                 err = 1e10
@@ -600,55 +631,56 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                     k_stage[0, m] = k_stage[6, m]
                 sigma = length if last else sigma + h_try
                 steps += 1
-                if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
-                    c_new, y_switched = _switch(kinds, charts, table, c, y)
-                    if c_new != c:
-                        offset += y[PSI] - y_switched[PSI]
-                        c, y = c_new, y_switched
-                        if not _chart_rates(kinds, charts, table, c, y, a0 + kap * sigma, D, k_stage[0]):
-                            y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-                            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma
+                if atlas and (c != home or _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH):
+                    # (D holds the chart derivatives at y: the last stage's, FSAL)
+                    c, y, offset, switched = _rechart(kinds, charts, table, c, y, D, home, offset)
+                    if switched:
+                        kind, address, params = kinds[c], charts[c], table[c, PARAMS:LOWER]
+                        if not _rates(kind, address, params, y, a0 + kap * sigma, D, k_stage[0]):
+                            y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+                            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma, away
                 if record or last:
                     samples, n = _record(samples, n, s_total + sigma, y, c, offset)
                 if not _depth(table, c, y[U1], y[U2]) > 0.0:
-                    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-                    return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma
+                    y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+                    return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma, away
                 if not last:
                     h = h_try * (5.0 if err < 1e-4 else min(5.0, 0.9 * err ** -0.2))
             else:
                 h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok and not beyond else 0.25)
                 if h < 1e-14 * (length + 1e-300):
-                    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-                    return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma
+                    y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+                    return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma, away
         s_total += length
         seg_rows[seg] = n - 1
-    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-    return OK, y, c, samples[:n], seg_rows, s_total
+    y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+    return OK, y, c, samples[:n], seg_rows, s_total, away
 
 
 @njit(cache=True)
 def develop_ends(kinds, charts, table, c0, y0, headings, lengths, curvatures, rtol, atol, h_init, max_steps):
     """:func:`develop` of m plane paths of n pieces each (rows of the (m, n) arrays), all from
-    y0 in chart c0: ``(status (m,), ends (m, n + 1, 5))``, ends holding the start and every
-    segment end in chart c0 (NaN where that path failed; a path with an end that chart c0 does not
-    have fails with ``LEFT_DOMAIN``). One call for many rolls, as a finite-difference Jacobian needs.
-    (``rtol``, ``atol``, ``h_init`` are the integrator's: a sphere, in closed form, needs none.)"""
+    y0 in chart c0: ``(status (m,), ends (m, n + 1, 5), end_charts (m, n + 1))``, ends holding
+    the start and every segment end, in chart c0 where it has them, else in the chart
+    ``end_charts`` names (NaN where that path failed; a path whose last end chart c0 does not
+    have fails with ``LEFT_DOMAIN``). One call for many rolls, as a finite-difference Jacobian
+    needs. (``rtol``, ``atol``, ``h_init`` are the integrator's: a sphere, in closed form, needs none.)"""
     m, n = headings.shape
     status = np.empty(m, dtype=np.int64)
     ends = np.full((m, n + 1, STATE_SIZE), np.nan)
+    end_charts = np.full((m, n + 1), c0, dtype=np.int64)
     for r in range(m):
-        st, _, c_end, samples, rows, _ = develop(kinds, charts, table, c0, c0, y0, headings[r], lengths[r],
+        st, _, c_end, samples, rows, _, _ = develop(kinds, charts, table, c0, c0, y0, headings[r], lengths[r],
                                                  curvatures[r], rtol, atol, h_init, np.inf, False, max_steps)
-        if st == OK:
-            for k in range(n):
-                if samples[rows[k], 1 + STATE_SIZE] != c0:
-                    st = LEFT_DOMAIN
+        if st == OK and c_end != c0:
+            st = LEFT_DOMAIN
         status[r] = st
         if st == OK:
             ends[r, 0] = y0
             for k in range(n):
                 ends[r, k + 1] = samples[rows[k], 1:1 + STATE_SIZE]
-    return status, ends
+                end_charts[r, k + 1] = int(samples[rows[k], 1 + STATE_SIZE])
+    return status, ends, end_charts
 
 
 @njit(cache=True)
@@ -756,10 +788,9 @@ def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curva
     c = c0
     offset = 0.0
     samples, n = _record(samples, 0, 0.0, y, c, offset)
-    if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
-        c_new, y_switched = _switch(kinds, charts, table, c, y)
-        offset += y[PSI] - y_switched[PSI]
-        c, y = c_new, y_switched
+    if atlas:
+        ellipsoid_derivs(table[c, PARAMS:LOWER], y[U1], y[U2], D)
+        c, y, offset, _ = _rechart(kinds, charts, table, c, y, D, home, offset)
     s_total = 0.0
     steps = 0
     for seg in range(n_seg):
@@ -768,8 +799,8 @@ def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curva
         sigma = 0.0
         while sigma < length:
             if steps >= max_steps:
-                y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma
+                y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma, away
             params = table[c, PARAMS:LOWER]
             rad = params[0]
             alpha = headings[seg] + kap * sigma
@@ -787,19 +818,18 @@ def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curva
                 y[m] = y_new[m]
             sigma = length if last else sigma + h
             steps += 1
-            if atlas and _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
-                c_new, y_switched = _switch(kinds, charts, table, c, y)
-                offset += y[PSI] - y_switched[PSI]
-                c, y = c_new, y_switched
+            if atlas and (c != home or _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH):
+                # (D holds the chart derivatives at y: _sphere_step's)
+                c, y, offset, _ = _rechart(kinds, charts, table, c, y, D, home, offset)
             if record or last:
                 samples, n = _record(samples, n, s_total + sigma, y, c, offset)
             if not _depth(table, c, y[U1], y[U2]) > 0.0:
-                y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-                return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma
+                y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+                return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma, away
         s_total += length
         seg_rows[seg] = n - 1
-    y, c = _to_home(kinds, charts, table, home, samples, n, y, c, offset)
-    return OK, y, c, samples[:n], seg_rows, s_total
+    y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
+    return OK, y, c, samples[:n], seg_rows, s_total, away
 
 
 @njit(cache=True)
@@ -842,7 +872,7 @@ def _geodesic_end(kinds, charts, table, c0, u0, v, c_end, rtol, atol, h_init, ou
         out[0], out[1], out[2] = u0[0], u0[1], 0.0
         return OK
     # ψ0 = 0, so the plane heading is α = -β for the body direction β (β = -α - ψ).
-    status, y, chart, _, _, _ = develop(kinds, charts, table, c0, c_end, y0, np.array([-math.atan2(v[1], v[0])]),
+    status, y, chart, _, _, _, _ = develop(kinds, charts, table, c0, c_end, y0, np.array([-math.atan2(v[1], v[0])]),
                                         np.array([length]), np.zeros(1), rtol, atol, h_init, np.inf, False,
                                         2_000_000)
     out[0], out[1], out[2] = y[U1], y[U2], y[PSI]

@@ -99,8 +99,8 @@ class Development:
 def wrap_rows(surface: Surface, u: np.ndarray, chart: np.ndarray) -> np.ndarray:
     """Rows u (m, 2) of the charts ``chart`` (m,) of ``surface.atlas``, periodic coordinates wrapped."""
     charts = surface.atlas
-    if all(c.domain == charts[0].domain for c in charts):
-        return charts[0].domain.wrap(u)
+    if (chart == surface.chart_index).all():
+        return surface.domain.wrap(u)
     u = np.array(u, dtype=float)
     for k in np.unique(chart):
         rows = chart == k
@@ -157,7 +157,7 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
     if not (headings.ndim == 1 and headings.shape == lengths.shape == curvatures.shape):
         raise InvalidInputError("segments", (headings.shape, lengths.shape, curvatures.shape),
                                 "headings, lengths and curvatures must be 1-D of equal length")
-    if not math.isfinite(float(np.sum(headings) + np.sum(lengths) + np.sum(curvatures))):
+    if not math.isfinite(float(headings.sum() + lengths.sum() + curvatures.sum())):
         for name, values in (("heading", headings), ("length", lengths), ("curvature", curvatures)):
             if not np.all(np.isfinite(values)):
                 raise InvalidInputError(f"segments.{name}", values.tolist(), "expected finite numbers")
@@ -171,29 +171,33 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
 
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
     home = surface if ends_in is None or ends_in == "any" else ends_in
-    status, y_end, chart_end, samples, rows, s_reached = _kernels.develop(
+    status, y_end, chart_end, samples, rows, s_reached, away = _kernels.develop(
         *surface._atlas_args, surface.chart_index, home.chart_index, y0, headings, lengths, curvatures,
         *integrator_settings(surface, tolerance), float(max_step) if record else np.inf, record, MAX_STEPS)
-    chart = samples[:, 6].astype(np.int64)
-    if status == _kernels.OK and ends_in != "any" and (chart[rows] != home.chart_index).any():
-        first = int(np.argmax(chart[rows] != home.chart_index))
-        raise DevelopmentFailed(_kernels.LEFT_DOMAIN, samples[rows[first], 1:6],
-                                float(samples[rows[first], 0]), surface.atlas[chart[rows[first]]])
+    if away == 0:  # every sample in home: the common case, fast
+        chart, u = np.full(len(samples), home.chart_index), home.domain.wrap(samples[:, 1:3])
+    else:
+        chart = samples[:, 6].astype(np.int64)
+        if status == _kernels.OK and ends_in != "any" and (chart[rows] != home.chart_index).any():
+            first = int(np.argmax(chart[rows] != home.chart_index))
+            raise DevelopmentFailed(_kernels.LEFT_DOMAIN, samples[rows[first], 1:6],
+                                    float(samples[rows[first], 0]), surface.atlas[chart[rows[first]]])
+        u = wrap_rows(surface, samples[:, 1:3], chart)
     if status != _kernels.OK:
         raise DevelopmentFailed(status, y_end, float(s_reached), surface.atlas[chart_end])
-    return Development(s=samples[:, 0], u=wrap_rows(surface, samples[:, 1:3], chart), psi=samples[:, 3],
-                       x=samples[:, 4:6], segment_ends=rows, chart=chart)
+    return Development(s=samples[:, 0], u=u, psi=samples[:, 3], x=samples[:, 4:6], segment_ends=rows, chart=chart)
 
 
 def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures, *,
-                 tolerance: float = DEFAULT_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
+                 tolerance: float = DEFAULT_TOLERANCE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Roll ``surface`` from one state along m plane paths at once: the rows of the (m, n)
     arrays ``headings``, ``lengths``, ``curvatures`` (as in :func:`develop`).
 
-    Returns ``(ok (m,), ends (m, n + 1, 5))``: whether each path was rolled to its end, and
-    its state (u1, u2, ψ, x1, x2) at the start and at every segment end (periodic chart
-    coordinates not wrapped; NaN for a path that failed, or with an end outside the domain of
-    ``surface``, the start's chart, which the path may cross). For callers that roll many
+    Returns ``(ok (m,), ends (m, n + 1, 5), charts (m, n + 1))``: whether each path was rolled to
+    its end, its state (u1, u2, ψ, x1, x2) at the start and at every segment end (periodic chart
+    coordinates not wrapped; NaN for a path that failed, or whose last end is outside the domain
+    of ``surface``, the start's chart), and the index in ``surface.atlas`` of each end's chart
+    (``surface``'s wherever it has the end). For callers that roll many
     variations of one path (a finite-difference Jacobian): a path with a non-finite or
     negative value fails (not ok) rather than raising, and the start is not checked.
     """
@@ -205,8 +209,8 @@ def develop_ends(surface: Surface, u0, psi0: float, x0, headings, lengths, curva
     if bad.any():
         headings, lengths, curvatures = (np.where(bad[:, None], 0.0, a) for a in (headings, lengths, curvatures))
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]], dtype=float)
-    status, ends = _kernels.develop_ends(*surface._atlas_args, surface.chart_index, y0, headings, lengths,
-                                         curvatures, *integrator_settings(surface, tolerance), MAX_STEPS)
+    status, ends, charts = _kernels.develop_ends(*surface._atlas_args, surface.chart_index, y0, headings, lengths,
+                                                 curvatures, *integrator_settings(surface, tolerance), MAX_STEPS)
     ok = (status == _kernels.OK) & ~bad
     ends[bad] = np.nan
-    return ok, ends
+    return ok, ends, charts

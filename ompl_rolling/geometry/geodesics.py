@@ -145,6 +145,9 @@ def _common_chart(surface: Surface, u_from, to_chart: Surface, u_to):
     has both away from its domain's edge."""
     from .atlas import domain_depth, transition
 
+    dom = surface.domain
+    if to_chart is surface and min(dom.depth_of_point(u_from), dom.depth_of_point(u_to)) >= _kernels.SWITCH_DEPTH:
+        return surface, u_from, u_to, 0.0
     best = None
     for chart in surface.atlas:
         try:
@@ -153,8 +156,6 @@ def _common_chart(surface: Surface, u_from, to_chart: Surface, u_to):
         except (ChartDomainError, NumericalFailure):
             continue
         depth = min(domain_depth(chart, a), domain_depth(chart, b))
-        if chart is surface and to_chart is surface and depth >= _kernels.SWITCH_DEPTH:
-            return surface, u_from, u_to, 0.0
         if best is None or depth > best[0]:
             best = (depth, chart, a, b, float(delta))
     if best is None:

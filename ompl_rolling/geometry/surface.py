@@ -57,6 +57,20 @@ class ChartDomain:
                 return False
         return True
 
+    def depth_of_point(self, u) -> float:
+        """How deep one point u (2,) is inside: its distance to the nearest edge of a bounded
+        coordinate as a fraction of that coordinate's range (≤ 0 outside; 1 if none is bounded).
+        The development leaves a chart below :data:`~ompl_rolling.geometry._kernels.SWITCH_DEPTH`."""
+        depth = 1.0
+        for c in range(2):
+            value = float(u[c])
+            if not math.isfinite(value):
+                return -1.0
+            if not self.periodic[c]:
+                lo, hi = self.lower[c], self.upper[c]
+                depth = min(depth, (value - lo) / (hi - lo), (hi - value) / (hi - lo))
+        return depth
+
     def contains(self, u) -> np.ndarray:
         """Whether each point of u (..., 2) is inside (periodic coordinates always are)."""
         u = np.asarray(u, dtype=float)

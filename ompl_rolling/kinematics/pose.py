@@ -32,7 +32,7 @@ def plane_frame(psi) -> np.ndarray:
 def state_to_pose(surface: Surface, u, x, psi, chart=None) -> tuple[np.ndarray, np.ndarray]:
     """Poses (R (..., 3, 3), t (..., 3)) of states with u (..., 2), x (..., 2), psi (...); ``chart``
     (...,) is the index in ``surface.atlas`` of each state's chart (default: all of ``surface``)."""
-    point, frame = _point_and_frame(surface, u, chart)
+    point, frame = point_and_frame(surface, u, chart)
     R = plane_frame(psi) @ np.swapaxes(frame, -1, -2)
     x = np.asarray(x, dtype=float)
     plane_point = np.concatenate([x, np.zeros(x.shape[:-1] + (1,))], axis=-1)
@@ -42,10 +42,12 @@ def state_to_pose(surface: Surface, u, x, psi, chart=None) -> tuple[np.ndarray, 
 
 def contact_points(surface: Surface, u, chart=None) -> np.ndarray:
     """Body points (..., 3) of the contacts u (..., 2) of the charts ``chart`` (as in :func:`state_to_pose`)."""
-    return _point_and_frame(surface, u, chart)[0]
+    return point_and_frame(surface, u, chart)[0]
 
 
-def _point_and_frame(surface: Surface, u, chart):
+def point_and_frame(surface: Surface, u, chart=None) -> tuple[np.ndarray, np.ndarray]:
+    """Body points (..., 3) and Gauss frames (..., 3, 3) at u (..., 2) of the charts ``chart``
+    (as in :func:`state_to_pose`)."""
     u = np.asarray(u, dtype=float)
     if chart is None or np.all(np.asarray(chart) == surface.chart_index):
         forms = surface.forms(u)

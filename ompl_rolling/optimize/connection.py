@@ -212,7 +212,8 @@ class _Evaluator:
         if world.bounds is not None:
             self._bounds = (np.array([world.bounds.x[0], world.bounds.y[0]]),
                             np.array([world.bounds.x[1], world.bounds.y[1]]))
-        self._chart_coords = [c for c in range(2) if not surface.domain.periodic[c]]
+        # A surface of one chart must keep the contact inside it; an atlas has the whole surface.
+        self._chart_coords = [c for c in range(2) if not surface.domain.periodic[c]] if len(surface.atlas) == 1 else []
         # A body point moves at most (1 + κ_max R) per metre rolled (translation and rotation).
         self._motion_rate = 1.0 + surface.max_curvature * world.bounding_radius
         self._rolls: dict = {}
@@ -226,11 +227,13 @@ class _Evaluator:
 
     # -- rolls -------------------------------------------------------------------------
     def _develop(self, Z: np.ndarray, tolerance: float) -> list:
-        """States (pieces + 1, 5) at the start and every constraint sample of each row of Z's
-        path (None where it left the chart), rolled in one call; each row is one roll."""
+        """States (pieces + 1, 6) at the start and every constraint sample of each row of Z's
+        path, their chart's index in the atlas last (None where the path failed, or ended outside
+        the start's chart), rolled in one call; each row is one roll."""
         self.budget.spend(len(Z))
-        ok, ends = develop_ends(self.surface, self.start.u, self.start.psi, self.start.x,
-                                *self.spline.cut_pieces(Z, self.parts), tolerance=tolerance)
+        ok, ends, charts = develop_ends(self.surface, self.start.u, self.start.psi, self.start.x,
+                                        *self.spline.cut_pieces(Z, self.parts), tolerance=tolerance)
+        ends = np.concatenate([ends, charts[..., None]], axis=-1)
         return [e if good else None for good, e in zip(ok, ends)]
 
     def _ends(self, Z: np.ndarray) -> list:
@@ -268,12 +271,12 @@ class _Evaluator:
         good = [i for i, e in enumerate(ends) if e is not None]
         if not good or not self.constraint_count:
             return out
-        samples = np.array([ends[i][1:] for i in good])  # (g, n, 5): the end of every piece
-        u, psi, x = samples[..., :2], samples[..., 2], samples[..., 3:5]
+        samples = np.array([ends[i][1:] for i in good])  # (g, n, 6): the end of every piece
+        u, psi, x, chart = samples[..., :2], samples[..., 2], samples[..., 3:5], samples[..., 5].astype(np.int64)
         size = self.surface.size
         values = []
         if self._has_obstacles:
-            R, t = state_to_pose(self.surface, u.reshape(-1, 2), x.reshape(-1, 2), psi.reshape(-1))
+            R, t = state_to_pose(self.surface, u.reshape(-1, 2), x.reshape(-1, 2), psi.reshape(-1), chart.reshape(-1))
             step = np.maximum(Z[good, 1], 0.0) * size / samples.shape[1]
             margin = self.keep_clear + 0.1 * step * self._motion_rate
             values.append((self.world.distances(R, t).reshape(psi.shape) - margin[:, None]) / size)
@@ -411,9 +414,14 @@ def certified_roll(surface: Surface, world, start: RollingState, pieces, *, clea
 
 def shortest_connection(surface: Surface, world, start: RollingState, goal: RollingState,
                         options: ConnectionOptions = ConnectionOptions(), *,
-                        should_stop: Callable[[], bool] | None = None) -> tuple[Connection | None, int]:
+                        should_stop: Callable[[], bool] | None = None,
+                        reached: Callable[[RollingState], bool] | None = None) -> tuple[Connection | None, int]:
     """The shortest certified exact connection found from ``start`` to ``goal``, and the
     rolls it took: ``(Connection or None, rolls)``.
+
+    The straight plane segment from start to goal comes first: no connection is shorter, so it is
+    taken when it rolls onto the goal, or when it ends where ``reached`` (the goal's tolerance,
+    when given) accepts.
 
     ``world`` is a :class:`~ompl_rolling.world.World`. The search: ``candidates`` initial paths (their length
     ``distance + size × rotation angle``, or ``options.initial_length``) are each taken onto
@@ -435,6 +443,23 @@ def shortest_connection(surface: Surface, world, start: RollingState, goal: Roll
     best: Connection | None = None
     try:
         ev = _Evaluator(surface, world, start, goal, spline, options.samples_per_arc, options.keep_clear, budget)
+        if distance > 0:
+            # The straight segment is the shortest plane path there is: taken if it rolls onto the
+            # goal (or, given ``reached``, near enough to it).
+            straight = spline.initial(heading, distance, np.zeros(spline.arcs))
+            end = ev._roll(straight)  # (None where it failed)
+            found = None
+            if end is not None and float(np.linalg.norm(ev.residual(straight))) <= 1e-8:
+                found, _ = _certified(surface, world, start, spline, ev, straight, options.keep_clear, max_step)
+            elif end is not None and reached is not None and reached(
+                    RollingState(end[-1, :2], end[-1, 3:5], float(end[-1, 2]))):
+                budget.spend(1)
+                pieces = np.array([[heading, distance, 0.0]])
+                path = certified_roll(surface, world, start, pieces, clearance=options.keep_clear, max_step=max_step,
+                                      reached=reached)
+                found = None if path is None else Connection(pieces, path, float(path.s[-1]))
+            if found is not None:
+                return found, budget.rolls
         on_goal = []
         for shape in spline.shapes(options.candidates, rng):
             z = ev.levenberg_marquardt(spline.initial(heading, min(length, 0.9 * max_length), shape))
@@ -475,18 +500,28 @@ def _shorten(surface, world, start, goal, spline: ArcSpline, options: Connection
             pass
         if ev.best is None:
             return None
-        polished = ev.polish(ev.best[1])
-        if polished is None:
-            return None
-        z = polished
-        pieces = spline.pieces(z)
-        try:
-            path = roll_path(surface, start, pieces, max_step=max_step)
-        except NumericalFailure:
-            return None
-        if world.first_contact_outside(path.x) is not None:
-            return None
-        if world.certify(*path.poses(), clearance=options.keep_clear).ok:
-            return Connection(pieces, path, float(path.s[-1]))
+        found, z = _certified(surface, world, start, spline, ev, ev.best[1], options.keep_clear, max_step)
+        if found is not None or z is None:
+            return found
         parts *= 2  # met at the samples, not in between: sample more densely
     return None
+
+
+def _certified(surface, world, start, spline: ArcSpline, ev: _Evaluator, z, keep_clear: float,
+               max_step: float) -> tuple[Connection | None, np.ndarray | None]:
+    """(the connection, z polished): z (on the equations) polished to full accuracy and rolled
+    densely, a connection if it stays in the plane bounds and is certified clear of the obstacles
+    (else None, and the polished z, None if it cannot be polished or rolled)."""
+    z = ev.polish(z)
+    if z is None:
+        return None, None
+    pieces = spline.pieces(z)
+    try:
+        path = roll_path(surface, start, pieces, max_step=max_step)
+    except NumericalFailure:
+        return None, None
+    if world.first_contact_outside(path.x) is not None:
+        return None, None
+    if world.certify(*path.poses(), clearance=keep_clear).ok:
+        return Connection(pieces, path, float(path.s[-1])), z
+    return None, z

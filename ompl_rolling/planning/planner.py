@@ -308,7 +308,7 @@ class RollingPlanner(PlanResultPlanner):
         options = dataclasses.replace(opts.connection, keep_clear=opts.steering.keep_clear,
                                       max_step=self._max_step())
         found, rolls = shortest_connection(problem.surface, problem.world, problem.start, problem.goal, options,
-                                           should_stop=should_stop)
+                                           should_stop=should_stop, reached=problem.reached)
         stopped_by = ("connection found" if found is not None else "time limit" if should_stop() else
                       "work budget" if rolls >= options.max_rolls else "candidates tried")
         stats["direct"] = {"found": found is not None, "rolls": rolls, "stopped_by": stopped_by,
