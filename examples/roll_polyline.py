@@ -49,7 +49,7 @@ def save_picture(path: orl.RolledPath, destination: Path) -> None:
     ax.legend()
     # The contact trace on the object, projected on the body x-y plane.
     ax2 = fig.add_subplot(1, 2, 2)
-    p = path.surface.point(path.u) * 100
+    p = path.contact_points() * 100  # (each sample in its chart: near a chart's pole, another one)
     outline = np.linspace(0, 2 * math.pi, 200)
     a, b = path.surface.semi_axes[0] * 100, path.surface.semi_axes[1] * 100
     ax2.plot(a * np.cos(outline), b * np.sin(outline), color="0.6", lw=1, label="outline")

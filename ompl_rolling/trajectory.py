@@ -98,7 +98,7 @@ def trajectory_document(path: RolledPath, segments, time=None, **extra) -> dict:
         for sample, t_k in zip(samples, np.asarray(time, dtype=float).tolist()):
             sample["t"] = t_k
     charts = path.charts
-    if np.any(charts != 0):  # u of another chart than the object's first (docs/trajectory_format.md)
+    if np.any(charts != 0):  # u of another chart than the object's first (README: trajectory files)
         for sample, chart in zip(samples, charts.tolist()):
             sample["chart"] = chart
     segs = np.asarray(segments, dtype=float)

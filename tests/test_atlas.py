@@ -147,3 +147,37 @@ def test_the_compiled_transition_is_the_documented_one(name, request):
                                             other.chart_index, y)
         np.testing.assert_allclose(y[:2], eu, atol=1e-12)
         assert y[2] == pytest.approx(ep, abs=1e-12) and list(y[3:]) == [0.1, 0.2]
+
+
+def test_charts_of_another_surface_are_refused(spheroid):
+    """A chart to end in must be of the surface's own atlas; a chart already in an atlas is not
+    joined into another; a geodesic of length 0 starts where it was asked to, in its chart."""
+    from ompl_rolling.geometry.atlas import join_charts
+    from ompl_rolling.geometry.development import develop
+    from ompl_rolling.geometry.geodesics import exp_map, log_map
+    from ompl_rolling.geometry.surface import Ellipsoid
+
+    stranger = Ellipsoid((0.2, 0.1, 0.05)).with_poles_on(1)
+    with pytest.raises(InvalidInputError, match="ends_in"):
+        develop(spheroid, [1.0, 0.0], 0.0, [0.0, 0.0], [0.0], [0.01], ends_in=stranger)
+    with pytest.raises(InvalidInputError, match="to_chart"):
+        log_map(spheroid, [1.0, 0.0], [1.0, 0.1], to_chart=stranger)
+    with pytest.raises(InvalidInputError, match="already a chart of an atlas"):
+        join_charts([spheroid, ellipsoid_chart((0.15, 0.15, 0.10), 2)])
+    other = other_chart(spheroid)
+    still = exp_map(spheroid, [1.0, 0.3], 0.4, 0.0, ends_in=other)
+    np.testing.assert_allclose(still.start, [1.0, 0.3])
+    np.testing.assert_allclose(other.point(still.end), spheroid.point([1.0, 0.3]), atol=1e-15)
+
+
+def test_a_users_atlas_that_leaves_out_a_point_stops_there():
+    """Two charts that both leave out the same poles: a roll towards one stops there, saying it
+    left the domains (it does not wear its steps down to nothing)."""
+    from ompl_rolling.geometry.atlas import join_charts
+    from ompl_rolling.geometry.development import DevelopmentFailed, develop
+
+    axes = (0.12, 0.10, 0.08)
+    twice = join_charts([ellipsoid_chart(axes, 2), ellipsoid_chart(axes, 2)], samples=8)
+    with pytest.raises(DevelopmentFailed, match="left the chart's regular domain") as failure:
+        develop(twice, [0.5, 0.0], 0.0, [0.0, 0.0], [math.pi], [0.2])  # along x_o backwards: to u1 = 0
+    assert failure.value.s_reached < 0.2

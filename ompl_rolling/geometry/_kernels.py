@@ -555,7 +555,11 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
     given in chart ``home`` wherever its domain has them (:func:`_to_home`); ``away`` counts the
     samples of other charts. Periodic chart coordinates are not wrapped here.
     """
-    if kinds[c0] == ELLIPSOID and table[c0, 0] == table[c0, 1] and table[c0, 1] == table[c0, 2]:
+    sphere = True  # every chart of the atlas a sphere's
+    for k in range(kinds.shape[0]):
+        if not (kinds[k] == ELLIPSOID and table[k, 0] == table[k, 1] and table[k, 1] == table[k, 2]):
+            sphere = False
+    if sphere:
         return _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                                max_step, record, max_steps)
     n_seg = headings.shape[0]
@@ -620,7 +624,13 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                     err = 1e10
                 if atlas and kinds[c] != ELLIPSOID and err <= 1.0 and not _depth(table, c, y_new[U1], y_new[U2]) > 0.0:
                     # Past the edge of a user's domain, where the chart may not be regular: a shorter
-                    # step, to switch charts before it. (An ellipsoid's chart is regular but at its poles.)
+                    # step, to switch charts before it (an ellipsoid's chart is regular but at its
+                    # poles). Where no chart had the contact deeper (the last step stayed in this one
+                    # near its edge), it leaves the atlas's domains.
+                    if _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
+                        samples, n = _record(samples, n, s_total + sigma + h_try, y_new, c, offset)
+                        y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y_new, c, offset)
+                        return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma + h_try, away
                     beyond = True
                     err = 1e10
             else:

@@ -35,6 +35,9 @@ def join_charts(charts, samples: int = 24) -> Surface:
     charts = list(charts)
     if not charts or not all(isinstance(c, Surface) for c in charts):
         raise InvalidInputError("charts", charts, "expected one or more surfaces (charts)")
+    for chart in charts:
+        if len(chart.atlas) > 1:
+            raise InvalidInputError("charts", repr(chart), "already a chart of an atlas (of several charts)")
     size = max(c.size for c in charts)
     for i, a in enumerate(charts):
         for b in charts[i + 1:]:
@@ -42,6 +45,11 @@ def join_charts(charts, samples: int = 24) -> Surface:
             if not gap <= CHART_AGREEMENT * size:
                 raise InvalidInputError("charts", [repr(a), repr(b)],
                                         f"not charts of one surface: {gap:.3g} m apart where they overlap")
+    # One surface, one size and one bound on its curvature: the largest of the charts' (each
+    # measured on its own domain only).
+    curvature = max(c.max_curvature for c in charts)
+    for chart in charts:
+        chart.size, chart.max_curvature = size, curvature
     bind_atlas(charts)
     return charts[0]
 

@@ -171,6 +171,8 @@ def develop(surface: Surface, u0, psi0: float, x0, headings, lengths, curvatures
 
     y0 = np.array([u0[0], u0[1], psi0, x0[0], x0[1]])
     home = surface if ends_in is None or ends_in == "any" else ends_in
+    if home is not surface and not any(chart is home for chart in surface.atlas):
+        raise InvalidInputError("ends_in", repr(ends_in), f"expected a chart of {surface!r}'s atlas, or 'any'")
     status, y_end, chart_end, samples, rows, s_reached, away = _kernels.develop(
         *surface._atlas_args, surface.chart_index, home.chart_index, y0, headings, lengths, curvatures,
         *integrator_settings(surface, tolerance), float(max_step) if record else np.inf, record, MAX_STEPS)

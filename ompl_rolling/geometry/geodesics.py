@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import ChartDomainError, GeodesicNotFound, InvalidInputError, NumericalFailure
 from . import _kernels
-from .development import DEFAULT_TOLERANCE, develop, integrator_settings, plane_heading
+from .development import DEFAULT_TOLERANCE, DevelopmentFailed, develop, integrator_settings, plane_heading
 from .surface import Surface
 
 
@@ -74,7 +74,7 @@ def exp_map(surface: Surface, u, direction: float, length: float, *,
     dev = develop(surface, u, 0.0, (0.0, 0.0), [plane_heading(direction, 0.0)], [length],
                   tolerance=tolerance, max_step=max_step, ends_in=ends_in)
     directions = direction - dev.psi
-    return Geodesic(start=dev.u[0], direction=float(direction), length=float(length),
+    return Geodesic(start=surface.domain.wrap(u), direction=float(direction), length=float(length),
                     end=dev.final_u, end_direction=float(directions[-1]), holonomy=dev.final_psi,
                     s=dev.s, u=dev.u, directions=directions, end_chart=surface.atlas[dev.final_chart],
                     charts=dev.chart)
@@ -103,6 +103,8 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
         provably not the shortest (or left the chart domain).
     """
     to_chart = surface if to_chart is None else to_chart
+    if not any(chart is to_chart for chart in surface.atlas):
+        raise InvalidInputError("to_chart", repr(to_chart), f"expected a chart of {surface!r}'s atlas")
     u_from = np.asarray(u_from, dtype=float)
     u_to = np.asarray(u_to, dtype=float)
     surface.check_in_domain(u_from, "u_from")
@@ -113,7 +115,11 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
     if chart is not surface or to_chart is not surface:
         # Solved in the common chart, then rolled again from u_from in its own (β_S = β_C + δ).
         found = log_map(chart, a, b, tolerance=tolerance, max_iterations=max_iterations)
-        return exp_map(surface, u_from, found.direction + turn, found.length, max_step=max_step, ends_in=to_chart)
+        try:
+            return exp_map(surface, u_from, found.direction + turn, found.length, max_step=max_step, ends_in=to_chart)
+        except DevelopmentFailed as exc:  # its end is outside to_chart's domain by the integrator's error
+            raise GeodesicNotFound(f"the geodesic from u = {np.round(u_from, 6).tolist()} to u = "
+                                   f"{np.round(u_to, 6).tolist()} ({to_chart!r}): {exc}") from None
     where = f"from u = {np.round(u_from, 6).tolist()} to u = {np.round(u_to, 6).tolist()}"
     candidates = []
     forward = _shoot(surface, u_from, u_to, tolerance, max_iterations)

@@ -352,8 +352,8 @@ class Ellipsoid(Surface):
         u = self._chart_of_points(q)
         if not np.all(self.domain.contains(u)):
             raise ChartDomainError("normal", np.round(n, 9).tolist(),
-                                   "its support point is at a pole of the chart (an end of the longest "
-                                   f"axis), outside the domain {self.domain.lower} < u < {self.domain.upper}")
+                                   f"its support point is at a pole of the chart (an end of body axis {self.polar_axis}), "
+                                   f"outside the domain {self.domain.lower} < u < {self.domain.upper}")
         return u
 
     def chart_coordinates(self, q) -> np.ndarray:
@@ -362,7 +362,7 @@ class Ellipsoid(Surface):
         u = self._chart_of_points(q)
         if not np.all(self.domain.contains(u)):
             raise ChartDomainError("surface point", np.round(q, 9).tolist(),
-                                   "at a pole of the chart (an end of the longest axis)")
+                                   f"at a pole of the chart (an end of body axis {self.polar_axis})")
         return u
 
     def _chart_of_points(self, q) -> np.ndarray:
@@ -384,7 +384,8 @@ class Sphere(Ellipsoid):
         super().__init__((radius, radius, radius), pole_margin)
 
     def __repr__(self) -> str:
-        return f"Sphere(radius={self.radius})"
+        poles = "" if self.chart_index == 0 else f", poles on axis {self.polar_axis}"
+        return f"Sphere(radius={self.radius}{poles})"
 
 
 # ---------------------------------------------------------------------------

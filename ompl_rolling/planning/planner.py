@@ -632,7 +632,7 @@ def add_solution_path(pdef, si, rolling_space: RollingSpace, plan, goal: Rolling
         if len(keep) > SPARSE_STATES:
             keep = keep[np.unique(np.linspace(0, len(keep) - 1, SPARSE_STATES).round().astype(int))]
         path = _OmplPath(si, rolling_space)
-        path.add(plan.u[keep], plan.x[keep], plan.psi[keep])
+        path.add(plan.u[keep], plan.x[keep], plan.psi[keep], None if plan.chart is None else plan.chart[keep])
     elif path is None or path.samples != len(plan.s):
         path = _OmplPath(si, rolling_space)
         path.add(plan.u, plan.x, plan.psi, plan.chart)
@@ -681,6 +681,7 @@ class _OmplPath:
         # it per sample). Plain columns of floats zipped, not a list per row: those would set
         # off the garbage collector, which is slow in a heap the size numba leaves.
         surface = self.rolling_space.surface
+        self.samples += len(u)  # (counted as given: the plan's samples)
         if chart is not None:  # the space is of one chart: samples of others (near its poles) are left out
             ours = np.asarray(chart) == surface.chart_index
             u, x, psi = np.asarray(u)[ours], np.asarray(x)[ours], np.asarray(psi)[ours]
@@ -691,7 +692,6 @@ class _OmplPath:
         for values in zip(*columns):
             set_values(state, values)
             path.append(state)  # appends a copy
-        self.samples += len(columns[0])
 
 
 class _Interrupts:

@@ -546,15 +546,18 @@ def body_model(surface: Surface, samples: int = 40) -> BodyModel:
         raise InvalidInputError("surface", type(surface).__name__, "expected an ompl_rolling Surface")
     import trimesh
 
-    def grid(n):
-        lo, hi = np.array(surface.domain.lower), np.array(surface.domain.upper)
-        axes_ = [np.linspace(lo[c], hi[c], n, endpoint=not surface.domain.periodic[c]) for c in range(2)]
-        return np.stack(np.meshgrid(*axes_, indexing="ij"), axis=-1).reshape(-1, 2)
+    def points(n):  # on a grid of every chart of the atlas: together they cover the surface
+        out = []
+        for chart in surface.atlas:
+            lo, hi = np.array(chart.domain.lower), np.array(chart.domain.upper)
+            axes_ = [np.linspace(lo[c], hi[c], n, endpoint=not chart.domain.periodic[c]) for c in range(2)]
+            out.append(chart.point(np.stack(np.meshgrid(*axes_, indexing="ij"), axis=-1).reshape(-1, 2)))
+        return np.concatenate(out)
 
-    hull = trimesh.convex.convex_hull(surface.point(grid(samples)))
+    hull = trimesh.convex.convex_hull(points(samples))
     # The hull of samples lies inside the surface; the gap, measured on samples 2.5
     # times denser and doubled for the peaks between them, is added to its support.
-    dense = surface.point(grid(int(2.5 * samples)))
+    dense = points(int(2.5 * samples))
     planes = hull.face_normals
     offsets = np.einsum("ij,ij->i", planes, hull.triangles[:, 0])
     outside = float(np.max(dense @ planes.T - offsets, initial=0.0))
