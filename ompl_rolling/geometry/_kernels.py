@@ -581,18 +581,19 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
     s_total = 0.0
     h = h_init
     steps = 0
+    status = OK  # (one exit, below: each carries the samples back to home, in code compiled once)
     for seg in range(n_seg):
         length = lengths[seg]
         a0 = headings[seg]
         kap = curvatures[seg]
         sigma = 0.0
         if not _rates(kind, address, params, y, a0, D, k_stage[0]):
-            y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total, away
+            status = STEP_UNDERFLOW
+            break
         while sigma < length:
             if steps >= max_steps:
-                y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma, away
+                status = TOO_MANY_STEPS
+                break
             # h is the proposed step; h_try is clamped to max_step and the segment end.
             h_try = min(h, max_step)
             last = sigma + h_try >= length * (1.0 - 1e-14)
@@ -628,9 +629,11 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                     # poles). Where no chart had the contact deeper (the last step stayed in this one
                     # near its edge), it leaves the atlas's domains.
                     if _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
-                        samples, n = _record(samples, n, s_total + sigma + h_try, y_new, c, offset)
-                        y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y_new, c, offset)
-                        return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma + h_try, away
+                        y[:] = y_new
+                        sigma += h_try
+                        samples, n = _record(samples, n, s_total + sigma, y, c, offset)
+                        status = LEFT_DOMAIN
+                        break
                     beyond = True
                     err = 1e10
             else:
@@ -647,24 +650,27 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                     if switched:
                         kind, address, params = kinds[c], charts[c], table[c, PARAMS:LOWER]
                         if not _rates(kind, address, params, y, a0 + kap * sigma, D, k_stage[0]):
-                            y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-                            return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma, away
+                            status = STEP_UNDERFLOW
+                            break
                 if record or last:
                     samples, n = _record(samples, n, s_total + sigma, y, c, offset)
                 if not _depth(table, c, y[U1], y[U2]) > 0.0:
-                    y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-                    return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma, away
+                    status = LEFT_DOMAIN
+                    break
                 if not last:
                     h = h_try * (5.0 if err < 1e-4 else min(5.0, 0.9 * err ** -0.2))
             else:
                 h = h_try * (max(0.2, 0.9 * err ** -0.2) if ok and not beyond else 0.25)
                 if h < 1e-14 * (length + 1e-300):
-                    y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-                    return STEP_UNDERFLOW, y, c, samples[:n], seg_rows, s_total + sigma, away
+                    status = STEP_UNDERFLOW
+                    break
+        if status != OK:
+            s_total += sigma
+            break
         s_total += length
         seg_rows[seg] = n - 1
     y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-    return OK, y, c, samples[:n], seg_rows, s_total, away
+    return status, y, c, samples[:n], seg_rows, s_total, away
 
 
 @njit(cache=True)
@@ -803,14 +809,15 @@ def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curva
         c, y, offset, _ = _rechart(kinds, charts, table, c, y, D, home, offset)
     s_total = 0.0
     steps = 0
+    status = OK  # (one exit, as in develop)
     for seg in range(n_seg):
         length = lengths[seg]
         kap = curvatures[seg]
         sigma = 0.0
         while sigma < length:
             if steps >= max_steps:
-                y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-                return TOO_MANY_STEPS, y, c, samples[:n], seg_rows, s_total + sigma, away
+                status = TOO_MANY_STEPS
+                break
             params = table[c, PARAMS:LOWER]
             rad = params[0]
             alpha = headings[seg] + kap * sigma
@@ -834,12 +841,15 @@ def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curva
             if record or last:
                 samples, n = _record(samples, n, s_total + sigma, y, c, offset)
             if not _depth(table, c, y[U1], y[U2]) > 0.0:
-                y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-                return LEFT_DOMAIN, y, c, samples[:n], seg_rows, s_total + sigma, away
+                status = LEFT_DOMAIN
+                break
+        if status != OK:
+            s_total += sigma
+            break
         s_total += length
         seg_rows[seg] = n - 1
     y, c, away = _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset)
-    return OK, y, c, samples[:n], seg_rows, s_total, away
+    return status, y, c, samples[:n], seg_rows, s_total, away
 
 
 @njit(cache=True)
