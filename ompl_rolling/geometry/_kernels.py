@@ -447,32 +447,32 @@ def _rechart(kinds, charts, table, c, y, D, home, offset):
     state back in home takes the branch of ψ nearest to that."""
     depth = _depth(table, c, y[U1], y[U2])
     ellipsoids = kinds[c] == ELLIPSOID and kinds[home] == ELLIPSOID
-    target = c
+    target = c  # on ellipsoids' charts, chosen from the body point; else by transitions to every chart
     if c != home and ellipsoids and _ellipsoid_depth(table, home, D[0]) >= RETURN_DEPTH:
         target = home
-    elif depth < SWITCH_DEPTH:
-        if ellipsoids:
-            for other in range(kinds.shape[0]):
-                if kinds[other] == ELLIPSOID:
-                    d = _ellipsoid_depth(table, other, D[0])
-                    if d > depth:
-                        target, depth = other, d
-        else:
-            y_try = np.empty(STATE_SIZE)
-            for other in range(kinds.shape[0]):
-                if other != c and _transition_scratch(kinds, charts, table, c, y, other, y_try):
-                    d = _depth(table, other, y_try[U1], y_try[U2])
-                    if d > depth:
-                        target, depth = other, d
-    if target == c:
+    elif depth < SWITCH_DEPTH and ellipsoids:
+        for other in range(kinds.shape[0]):
+            if kinds[other] == ELLIPSOID:
+                d = _ellipsoid_depth(table, other, D[0])
+                if d > depth:
+                    target, depth = other, d
+    search = depth < SWITCH_DEPTH and not ellipsoids
+    if target == c and not search:  # (every step while away from home: nothing allocated)
         return c, y, offset, False
-    y_new = np.empty(STATE_SIZE)
-    if not _transition_scratch(kinds, charts, table, c, y, target, y_new):
+    best, y_best = c, y
+    y_try = np.empty(STATE_SIZE)
+    for other in range(kinds.shape[0]):  # (one call of the transition: compiled code is shared)
+        if other != c and (search or other == target) and _transition_scratch(kinds, charts, table, c, y, other,
+                                                                               y_try):
+            d = _depth(table, other, y_try[U1], y_try[U2])
+            if not search or d > depth:
+                best, depth, y_best = other, d, y_try.copy()
+    if best == c:
         return c, y, offset, False
-    if target == home:
+    if best == home:
         continued = y[PSI] + offset
-        y_new[PSI] = continued + _angle_difference(y_new[PSI], continued)
-    return target, y_new, offset + y[PSI] - y_new[PSI], True
+        y_best[PSI] = continued + _angle_difference(y_best[PSI], continued)
+    return best, y_best, offset + y[PSI] - y_best[PSI], True
 
 
 @njit(cache=True)
@@ -512,26 +512,36 @@ def _record(samples, n, s, y, c, offset):
 
 @njit(cache=True)
 def _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset):
-    """Every segment end (``seg_rows``, -1 for those not reached) of another chart expressed in chart
-    ``home`` where that chart has it inside its domain, and so the final state (y of chart c):
-    ``(y, c, rows)``, y in home if it can be, and how many of the n samples are not in home. ψ keeps the branch nearest to ψ + offset, the continuation
-    of ψ across the switches."""
+    """Every segment end (``seg_rows``, -1 for those not reached) of another chart expressed in
+    chart ``home`` where that chart has it inside its domain, and so the final state (y of chart
+    c): ``(y, c, away)``, y in home if it can be, and how many of the n samples are not in home.
+    ψ keeps the branch nearest to ψ + offset, the continuation of ψ across the switches."""
     y_home = np.empty(STATE_SIZE)
-    for r in seg_rows:
-        if r >= 0 and int(samples[r, 1 + STATE_SIZE]) != home and _transition_scratch(
-                kinds, charts, table, int(samples[r, 1 + STATE_SIZE]), samples[r, 1:1 + STATE_SIZE], home, y_home):
-            continued = samples[r, 1 + PSI] + samples[r, 2 + STATE_SIZE]
-            y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
+    source = np.empty(STATE_SIZE)
+    ends = seg_rows.shape[0]
+    for k in range(ends + 1):  # the segment ends, then the final state
+        if k < ends:
+            r = seg_rows[k]
+            if r < 0:
+                continue
+            chart, shift = int(samples[r, 1 + STATE_SIZE]), samples[r, 2 + STATE_SIZE]
+            source[:] = samples[r, 1:1 + STATE_SIZE]
+        else:
+            chart, shift = c, offset
+            source[:] = y
+        if chart == home or not _transition_scratch(kinds, charts, table, chart, source, home, y_home):
+            continue
+        continued = source[PSI] + shift
+        y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
+        if k < ends:
             samples[r, 1:1 + STATE_SIZE] = y_home
             samples[r, 1 + STATE_SIZE] = home
+        else:
+            y, c = y_home, home
     away = 0
     for r in range(n):
         if samples[r, 1 + STATE_SIZE] != home:
             away += 1
-    if c != home and _transition_scratch(kinds, charts, table, c, y, home, y_home):
-        continued = y[PSI] + offset
-        y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
-        return y_home, home, away
     return y, c, away
 
 
