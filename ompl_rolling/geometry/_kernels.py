@@ -47,8 +47,9 @@ ATLAS_COLUMNS = 10
 SWITCH_DEPTH = 0.1
 #: ... and comes back to the start's chart where that one has it at least this deep.
 RETURN_DEPTH = 0.15
-#: Sample rows of a development: (s, u1, u2, ψ, x1, x2, chart).
-SAMPLE_COLUMNS = 7
+#: Sample rows of a development: (s, u1, u2, ψ, x1, x2, chart, ψ offset); the last is the
+#: development's own (see :func:`_record`).
+SAMPLE_COLUMNS = 8
 
 # Surface kinds.
 ELLIPSOID = 0  # params (a_i, a_j, a_k, i): the latitude/longitude chart, poles on axis i
@@ -392,6 +393,16 @@ def _point_with_normal(kind, chart, params, lower, upper, n, u, D, F, M, K, T, G
 
 
 @njit(cache=True)
+def _ellipsoid_chart(p, q):
+    """Coordinates (u1, u2) of the body point q in the ellipsoid chart of params p (its inverse)."""
+    i = int(p[3])
+    j = (i + 1) % 3
+    k = (i + 2) % 3
+    ej, ek = q[j] / p[1], q[k] / p[2]
+    return math.atan2(math.hypot(ej, ek), q[i] / p[0]), math.atan2(ek, ej)
+
+
+@njit(cache=True)
 def _transition(kinds, charts, table, c, y, c_new, y_new, D, F, F2, M, K, T, G):
     """The state y of chart c in chart c_new of the same surface, in y_new (docs/method.md §7):
     the contact is the point with the same outward normal (the same point: on an ellipsoid's
@@ -401,12 +412,7 @@ def _transition(kinds, charts, table, c, y, c_new, y_new, D, F, F2, M, K, T, G):
         return False
     p = table[c_new, PARAMS:LOWER]
     if kinds[c] == ELLIPSOID and kinds[c_new] == ELLIPSOID:
-        i = int(p[3])
-        j = (i + 1) % 3
-        k = (i + 2) % 3
-        ej, ek = D[0, j] / p[1], D[0, k] / p[2]
-        y_new[U1] = math.atan2(math.hypot(ej, ek), D[0, i] / p[0])
-        y_new[U2] = math.atan2(ek, ej)
+        y_new[U1], y_new[U2] = _ellipsoid_chart(p, D[0])
     else:
         u = np.empty(2)
         if not _point_with_normal(kinds[c_new], charts[c_new], p, table[c_new, LOWER:UPPER],
@@ -430,11 +436,7 @@ def _transition(kinds, charts, table, c, y, c_new, y_new, D, F, F2, M, K, T, G):
 @njit(cache=True)
 def _ellipsoid_depth(table, c, q):
     """:func:`_depth` in chart c, an ellipsoid's, of the body point q (its u2 is periodic)."""
-    p = table[c, PARAMS:LOWER]
-    i = int(p[3])
-    j = (i + 1) % 3
-    k = (i + 2) % 3
-    return _depth(table, c, math.atan2(math.hypot(q[j] / p[1], q[k] / p[2]), q[i] / p[0]), 0.0)
+    return _depth(table, c, _ellipsoid_chart(table[c, PARAMS:LOWER], q)[0], 0.0)
 
 
 @njit(cache=True)
@@ -492,7 +494,7 @@ def _sample_buffer(lengths, max_step, record):
         for k in range(lengths.shape[0]):
             total += lengths[k]
         cap += int(total / max_step) + 16
-    return np.empty((cap, SAMPLE_COLUMNS + 1))
+    return np.empty((cap, SAMPLE_COLUMNS))
 
 
 @njit(cache=True)
