@@ -92,6 +92,7 @@ import yaml
 
 from . import task_format as fmt
 from .errors import ChartDomainError, InputWarning, InvalidInputError, NumericalFailure, short_repr
+from .geometry.atlas import deepest_chart
 from .geometry.surface import Ellipsoid, Sphere, Surface
 from .kinematics.pose import (UNIT_QUATERNION_SILENT, UNIT_QUATERNION_TOLERANCE, contact_state, quaternion_to_matrix,
                               state_to_pose)
@@ -168,7 +169,7 @@ class Task:
     ----------
     surface : the rolling object, as the chart of its atlas that start and goal are states of
         (its first, unless a physical start or goal rests near the edge of that one's domain:
-        then the chart that has both deepest inside; see :func:`planning_chart`).
+        then the chart that has both deepest inside: :func:`~ompl_rolling.geometry.atlas.deepest_chart`).
     world : obstacles and bounds.
     start, goal : RollingState.
     start_pose, goal_pose : (R (3, 3) body to world, contact (2,) on the plane, m).
@@ -447,26 +448,6 @@ class _UserCodeError(Exception):
 _USER_SURFACES: dict = {}
 
 
-def planning_chart(surface: Surface, downs) -> Surface:
-    """The chart of ``surface.atlas`` to plan in for contacts whose outward normals are ``downs``
-    (body frame): ``surface``, unless one is near the edge of its domain (where the development
-    would leave it), then the chart that has them all deepest inside its domain."""
-    from .geometry._kernels import SWITCH_DEPTH
-    from .geometry.atlas import domain_depth
-
-    best = None
-    for chart in surface.atlas:
-        try:
-            depth = min(float(domain_depth(chart, chart.support_chart(n))) for n in downs)
-        except (ChartDomainError, NumericalFailure):
-            continue
-        if chart is surface and depth >= SWITCH_DEPTH:
-            return surface
-        if best is None or depth > best[0]:
-            best = (depth, chart)
-    return surface if best is None else best[1]
-
-
 def _user_surface(path: Path, module_name: str, function: str, parameters: dict) -> Surface:
     """``function(**parameters)`` of the Python file ``path`` (named ``module_name`` in the
     task), with its description; the file is read once, and what is hashed is what runs."""
@@ -642,7 +623,7 @@ class _Parser:
 
     def planning_chart(self, surface: Surface, *states) -> Surface:
         """The chart of the object's atlas that the task's states are given in: its first for
-        chart states (u, x, psi); for physical ones, :func:`planning_chart` of their contacts."""
+        chart states (u, x, psi); for physical ones, the :func:`deepest_chart` of their contacts."""
         downs = []
         for name, raw in zip(("start", "goal"), states):
             if not (isinstance(raw, dict) and "orientation" in raw) or any(k in raw for k in fmt.CHART_STATE.required):
@@ -650,7 +631,7 @@ class _Parser:
             with warnings.catch_warnings():  # (said once, when the state is read)
                 warnings.simplefilter("ignore", InputWarning)
                 downs.append(-self.orientation(f"{name}.orientation", raw["orientation"])[2])
-        return planning_chart(surface, downs)
+        return deepest_chart(surface, downs)
 
     def state(self, name: str, raw, surface: Surface):
         """(RollingState, (R, contact), the contact's field path)."""

@@ -13,7 +13,6 @@ import pytest
 from conftest import ROOT
 
 from ompl_rolling.geometry._kernels import SWITCH_DEPTH
-from ompl_rolling.geometry.atlas import domain_depth
 from ompl_rolling.planning import RollingSetup
 from ompl_rolling.task import load_task, parse_task
 from ompl_rolling.trajectory import read_trajectory
@@ -82,7 +81,7 @@ def test_a_body_resting_on_a_pole_of_its_first_chart_is_a_task_like_any():
                        "goal": {"orientation": [0, -0.7071068, 0, 0.7071068], "contact": [0.3, 0.0]}})
     assert task.surface.chart_index != 0
     for state in (task.start, task.goal):
-        assert domain_depth(task.surface, state.u) >= SWITCH_DEPTH
+        assert task.surface.domain.depth(state.u) >= SWITCH_DEPTH
 
 
 def test_a_start_at_a_pole_of_the_first_chart(tmp_path):

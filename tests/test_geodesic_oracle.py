@@ -13,10 +13,10 @@ import math
 import numpy as np
 import pytest
 
+from ompl_rolling.geometry.atlas import deepest_chart
 from ompl_rolling.geometry.development import develop
 from ompl_rolling.geometry.geodesics import exp_map, log_map
 from ompl_rolling.kinematics.pose import rotation_angle, state_to_pose
-from ompl_rolling.task import planning_chart
 from ompl_rolling.verification import body_of, roll_rigid_body
 
 A, B = 0.15, 0.10  # equatorial and polar semi-axes (m)
@@ -48,7 +48,7 @@ def starts_anywhere(surface, count, rng):
     """``count`` (chart, u) of random surface points (uniform normals), each in the chart of the
     atlas that has it deepest inside its domain."""
     normals = rng.normal(size=(count, 3))
-    charts = [planning_chart(surface, [n]) for n in normals]
+    charts = [deepest_chart(surface, [n]) for n in normals]
     return [(chart, chart.support_chart(n)) for chart, n in zip(charts, normals)]
 
 

@@ -54,18 +54,24 @@ def join_charts(charts, samples: int = 24) -> Surface:
     return charts[0]
 
 
-def domain_depth(chart: Surface, u) -> np.ndarray:
-    """How deep points u (..., 2) are inside the chart's domain: the distance to the nearest edge
-    of a bounded coordinate, as a fraction of its range (≤ 0 outside; 1 when none is bounded).
-    The development leaves a chart below :data:`~ompl_rolling.geometry._kernels.SWITCH_DEPTH`."""
-    u = np.asarray(u, dtype=float)
-    lo, hi = np.array(chart.domain.lower), np.array(chart.domain.upper)
-    depth = np.ones(u.shape[:-1])
-    for c in range(2):
-        if not chart.domain.periodic[c]:
-            width = hi[c] - lo[c]
-            depth = np.minimum(depth, np.minimum(u[..., c] - lo[c], hi[c] - u[..., c]) / width)
-    return np.where(np.all(np.isfinite(u), axis=-1), depth, -1.0)
+def deepest_chart(surface: Surface, normals) -> Surface:
+    """The chart of ``surface.atlas`` for the contacts whose outward normals are ``normals`` (body
+    frame): ``surface`` while it has them all away from its domain's edge (at least
+    :data:`~ompl_rolling.geometry._kernels.SWITCH_DEPTH` deep, where a development would not
+    leave it), else the chart that has them all deepest inside its domain."""
+    from ._kernels import SWITCH_DEPTH
+
+    best = None
+    for chart in surface.atlas:
+        try:
+            depth = min(float(chart.domain.depth(chart.support_chart(n))) for n in normals)
+        except (ChartDomainError, NumericalFailure):
+            continue
+        if chart is surface and depth >= SWITCH_DEPTH:
+            return surface
+        if best is None or depth > best[0]:
+            best = (depth, chart)
+    return surface if best is None else best[1]
 
 
 def transition(source: Surface, target: Surface, u, psi) -> tuple[np.ndarray, np.ndarray]:

@@ -148,26 +148,20 @@ def log_map(surface: Surface, u_from, u_to, *, tolerance: float | None = None,
 def _common_chart(surface: Surface, u_from, to_chart: Surface, u_to):
     """(chart, u_from there, u_to there, δ at u_from from ``surface``'s x_o to that chart's): the
     chart of the atlas with both points deepest inside its domain, preferring ``surface`` while it
-    has both away from its domain's edge."""
-    from .atlas import domain_depth, transition
+    has both away from its domain's edge (:func:`~.atlas.deepest_chart`)."""
+    from .atlas import deepest_chart, transition
 
     dom = surface.domain
     if to_chart is surface and min(dom.depth_of_point(u_from), dom.depth_of_point(u_to)) >= _kernels.SWITCH_DEPTH:
         return surface, u_from, u_to, 0.0
-    best = None
-    for chart in surface.atlas:
-        try:
-            a, delta = transition(surface, chart, u_from, 0.0)
-            b, _ = transition(to_chart, chart, u_to, 0.0)
-        except (ChartDomainError, NumericalFailure):
-            continue
-        depth = min(domain_depth(chart, a), domain_depth(chart, b))
-        if best is None or depth > best[0]:
-            best = (depth, chart, a, b, float(delta))
-    if best is None:
+    try:
+        chart = deepest_chart(surface, [surface.frame(u_from)[:, 2], to_chart.frame(u_to)[:, 2]])
+        a, delta = transition(surface, chart, u_from, 0.0)
+        b, _ = transition(to_chart, chart, u_to, 0.0)
+    except (ChartDomainError, NumericalFailure):
         raise GeodesicNotFound(f"no chart of {surface!r} has both u = {np.round(u_from, 6).tolist()} and "
-                               f"u = {np.round(u_to, 6).tolist()} (of {to_chart!r})")
-    return best[1], best[2], best[3], best[4]
+                               f"u = {np.round(u_to, 6).tolist()} (of {to_chart!r})") from None
+    return chart, a, b, float(delta)
 
 
 def _shoot(surface: Surface, u_from, u_to, tolerance: float, max_iterations: int):

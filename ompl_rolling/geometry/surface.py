@@ -58,9 +58,7 @@ class ChartDomain:
         return True
 
     def depth_of_point(self, u) -> float:
-        """How deep one point u (2,) is inside: its distance to the nearest edge of a bounded
-        coordinate as a fraction of that coordinate's range (≤ 0 outside; 1 if none is bounded).
-        The development leaves a chart below :data:`~ompl_rolling.geometry._kernels.SWITCH_DEPTH`."""
+        """Fast scalar version of :meth:`depth` for one point u (2,)."""
         depth = 1.0
         for c in range(2):
             value = float(u[c])
@@ -70,6 +68,19 @@ class ChartDomain:
                 lo, hi = self.lower[c], self.upper[c]
                 depth = min(depth, (value - lo) / (hi - lo), (hi - value) / (hi - lo))
         return depth
+
+    def depth(self, u) -> np.ndarray:
+        """How deep points u (..., 2) are inside: their distance to the nearest edge of a bounded
+        coordinate as a fraction of that coordinate's range (≤ 0 outside, and for non-finite
+        points; 1 if none is bounded). The development leaves a chart below
+        :data:`~ompl_rolling.geometry._kernels.SWITCH_DEPTH`."""
+        u = np.asarray(u, dtype=float)
+        depth = np.ones(u.shape[:-1])
+        for c in range(2):
+            if not self.periodic[c]:
+                lo, hi = self.lower[c], self.upper[c]
+                depth = np.minimum(depth, np.minimum(u[..., c] - lo, hi - u[..., c]) / (hi - lo))
+        return np.where(np.all(np.isfinite(u), axis=-1), depth, -1.0)
 
     def contains(self, u) -> np.ndarray:
         """Whether each point of u (..., 2) is inside (periodic coordinates always are)."""
