@@ -18,7 +18,9 @@ Every kernel is compiled once per machine and cached on disk (``cache=True``), f
 every surface: nothing here depends on a particular surface at compile time (a compiled
 function passed as an argument would make numba specialise, and refuse to cache, each
 caller). numba checks a cached kernel against this file only, so everything a cached
-kernel calls lives in this file.
+kernel calls lives in this file. A constant argument in a kernel's call of another is typed
+as a literal, a specialisation of its own (seconds of compilation for :func:`develop`):
+such calls wrap their constants, ``np.bool_(False)``, ``np.int64(0)``, to type them plain.
 
 Conventions are those of ``docs/method.md``: Gauss frame
 ``x_o = f_u/|f_u|``, ``y_o`` the unit part of ``f_v`` orthogonal to ``x_o``,
@@ -69,6 +71,14 @@ STATUS_TEXT = {
     TOO_MANY_STEPS: "the integration needed more steps than allowed",
     NOT_CONVERGED: "Newton's method did not converge",
 }
+
+
+@njit(cache=True)
+def _copy(src, dst):
+    """dst[:] = src for 1-D arrays of one length. (numba's slice assignment compiles its
+    shape-mismatch message, seconds of string code per array rank, in every process.)"""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
 
 
 @njit(cache=True)
@@ -503,10 +513,11 @@ def _record(samples, n, s, y, c, offset):
     added to ψ, negated), growing the buffer when full: (samples, n + 1)."""
     if n == samples.shape[0]:
         grown = np.empty((2 * n, samples.shape[1]))
-        grown[:n] = samples[:n]
+        for r in range(n):
+            _copy(samples[r], grown[r])
         samples = grown
     samples[n, 0] = s
-    samples[n, 1:1 + STATE_SIZE] = y
+    _copy(y, samples[n, 1:1 + STATE_SIZE])
     samples[n, 1 + STATE_SIZE] = c
     samples[n, 2 + STATE_SIZE] = offset
     return samples, n + 1
@@ -527,16 +538,16 @@ def _to_home(kinds, charts, table, home, samples, n, seg_rows, y, c, offset):
             if r < 0:
                 continue
             chart, shift = int(samples[r, 1 + STATE_SIZE]), samples[r, 2 + STATE_SIZE]
-            source[:] = samples[r, 1:1 + STATE_SIZE]
+            _copy(samples[r, 1:1 + STATE_SIZE], source)
         else:
             chart, shift = c, offset
-            source[:] = y
+            _copy(y, source)
         if chart == home or not _transition_scratch(kinds, charts, table, chart, source, home, y_home):
             continue
         continued = source[PSI] + shift
         y_home[PSI] = continued + _angle_difference(y_home[PSI], continued)
         if k < ends:
-            samples[r, 1:1 + STATE_SIZE] = y_home
+            _copy(y_home, samples[r, 1:1 + STATE_SIZE])
             samples[r, 1 + STATE_SIZE] = home
         else:
             y, c = y_home, home
@@ -585,7 +596,7 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
     y_stage = np.empty(STATE_SIZE)
     c = c0
     offset = 0.0
-    samples, n = _record(samples, 0, 0.0, y, c, offset)
+    samples, n = _record(samples, np.int64(0), 0.0, y, c, offset)
     if atlas:
         surface_derivs(kinds[c], charts[c], table[c, PARAMS:LOWER], y[U1], y[U2], D)
         c, y, offset, _ = _rechart(kinds, charts, table, c, y, D, home, offset)
@@ -641,7 +652,7 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                     # poles). Where no chart had the contact deeper (the last step stayed in this one
                     # near its edge), it leaves the atlas's domains.
                     if _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
-                        y[:] = y_new
+                        _copy(y_new, y)
                         sigma += h_try
                         samples, n = _record(samples, n, s_total + sigma, y, c, offset)
                         status = LEFT_DOMAIN
@@ -699,14 +710,14 @@ def develop_ends(kinds, charts, table, c0, y0, headings, lengths, curvatures, rt
     end_charts = np.full((m, n + 1), c0, dtype=np.int64)
     for r in range(m):
         st, _, c_end, samples, rows, _, _ = develop(kinds, charts, table, c0, c0, y0, headings[r], lengths[r],
-                                                 curvatures[r], rtol, atol, h_init, np.inf, False, max_steps)
+                                                 curvatures[r], rtol, atol, h_init, np.inf, np.bool_(False), max_steps)
         if st == OK and c_end != c0:
             st = LEFT_DOMAIN
         status[r] = st
         if st == OK:
-            ends[r, 0] = y0
+            _copy(y0, ends[r, 0])
             for k in range(n):
-                ends[r, k + 1] = samples[rows[k], 1:1 + STATE_SIZE]
+                _copy(samples[rows[k], 1:1 + STATE_SIZE], ends[r, k + 1])
                 end_charts[r, k + 1] = int(samples[rows[k], 1 + STATE_SIZE])
     return status, ends, end_charts
 
@@ -714,7 +725,7 @@ def develop_ends(kinds, charts, table, c0, y0, headings, lengths, curvatures, rt
 @njit(cache=True)
 def _rest_rotation(params, u1, u2, psi, D, F, R):
     """R = W(ψ) F(u)ᵀ (the body's orientation at a contact state), F the Gauss frame."""
-    _frame_at(ELLIPSOID, 0, params, u1, u2, D, F)
+    _frame_at(np.int64(ELLIPSOID), np.int64(0), params, u1, u2, D, F)
     c, s = math.cos(psi), math.sin(psi)
     for col in range(3):
         R[0, col] = c * F[col, 0] - s * F[col, 1]
@@ -815,7 +826,7 @@ def _develop_sphere(kinds, charts, table, c0, home, y0, headings, lengths, curva
     y_new = np.empty(STATE_SIZE)
     c = c0
     offset = 0.0
-    samples, n = _record(samples, 0, 0.0, y, c, offset)
+    samples, n = _record(samples, np.int64(0), 0.0, y, c, offset)
     if atlas:
         ellipsoid_derivs(table[c, PARAMS:LOWER], y[U1], y[U2], D)
         c, y, offset, _ = _rechart(kinds, charts, table, c, y, D, home, offset)
@@ -878,7 +889,7 @@ def forms_batch(kind, chart, params, U):
     D = np.empty((6, 3))
     for i in range(N):
         surface_derivs(kind, chart, params, U[i, 0], U[i, 1], D)
-        P[i] = D[0]
+        _copy(D[0], P[i])
         KG[i] = forms_at(D, F[i], M[i], K[i], T[i], G[i])
     return P, F, M, K, T, KG, G
 
@@ -905,8 +916,8 @@ def _geodesic_end(kinds, charts, table, c0, u0, v, c_end, rtol, atol, h_init, ou
         return OK
     # ψ0 = 0, so the plane heading is α = -β for the body direction β (β = -α - ψ).
     status, y, chart, _, _, _, _ = develop(kinds, charts, table, c0, c_end, y0, np.array([-math.atan2(v[1], v[0])]),
-                                        np.array([length]), np.zeros(1), rtol, atol, h_init, np.inf, False,
-                                        2_000_000)
+                                        np.array([length]), np.zeros(1), rtol, atol, h_init, np.inf, np.bool_(False),
+                                        np.int64(2_000_000))
     out[0], out[1], out[2] = y[U1], y[U2], y[PSI]
     if status == OK and chart != c_end:
         return LEFT_DOMAIN
@@ -985,8 +996,8 @@ def shoot(kinds, charts, table, c0, u0, c_target, target, v_init, rtol, atol, h_
                 trial = math.hypot(Mm[0, 0] * r_trial[0] + Mm[0, 1] * r_trial[1], Mm[1, 1] * r_trial[1])
                 if trial < norm:
                     v[0], v[1] = vp[0], vp[1]
-                    end[:] = trial_end
-                    r[:] = r_trial
+                    _copy(trial_end, end)
+                    _copy(r_trial, r)
                     norm = trial
                     improved = True
                     break

@@ -27,6 +27,16 @@ BOX, CYLINDER, TRIANGLE = 0, 1, 2  # convex pieces in the kernels
 _REFINE_STEPS = 24  # steps refining a separating direction (each: a few flops)
 
 # --------------------------------------------------------------------------- kernels
+# (A constant argument in a kernel's call of another is typed as a literal, a compilation of
+# its own: such calls wrap it, ``np.int64(TRIANGLE)``. Copies go through :func:`_copy`.)
+
+@njit(cache=True)
+def _copy(src, dst):
+    """dst[:] = src for 1-D arrays of one length (numba's slice assignment compiles its
+    shape-mismatch message, seconds of string code, in every process)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
 
 @njit(cache=True)
 def support_value(kind, axes, hull, delta, R, t, n):
@@ -274,14 +284,14 @@ def convex_lower_bound(kind, axes, hull, delta, R, t, otype, P, candidates, enou
             v = _convex_min(otype, P, trial) - support_value(kind, axes, hull, delta, R, t, trial)
             if v > best:
                 best = v
-                n[:] = trial
+                _copy(trial, n)
                 if best >= enough:
-                    n_out[:] = n
+                    _copy(n, n_out)
                     return best, np.inf
     if not math.isfinite(best):  # no direction at all: the centre is on the piece
         n_out[:] = np.nan
         return 0.0, 0.0
-    n_out[:] = n
+    _copy(n, n_out)
     upper = np.inf
     if best >= enough:
         return best, upper
@@ -305,7 +315,7 @@ def convex_lower_bound(kind, axes, hull, delta, R, t, otype, P, candidates, enou
         lb = _convex_min(otype, P, trial) - support_value(kind, axes, hull, delta, R, t, trial)
         if lb > best:
             best = lb
-            n[:] = trial
+            _copy(trial, n)
             if best >= enough:
                 break
             have_target = False
@@ -314,7 +324,7 @@ def convex_lower_bound(kind, axes, hull, delta, R, t, otype, P, candidates, enou
             step *= 0.5
             if step < 1e-6:
                 break
-    n_out[:] = n
+    _copy(n, n_out)
     return best, upper
 
 
@@ -365,10 +375,10 @@ def _triangle_feature_bound(axes, R, t, tri, piece, n_out):
     hull = np.zeros((1, 3))
     for k in range(3):
         if _ellipsoid_point_direction(axes, R, t, tri[k], n):
-            v = _convex_min(TRIANGLE, piece, n) - support_value(ELLIPSOID, axes, hull, 0.0, R, t, n)
+            v = _convex_min(np.int64(TRIANGLE), piece, n) - support_value(np.int64(ELLIPSOID), axes, hull, 0.0, R, t, n)
             if v > best:
                 best = v
-                n_out[:] = n
+                _copy(n, n_out)
     for k in range(3):
         a = tri[k]
         b = tri[(k + 1) % 3]
@@ -388,10 +398,10 @@ def _triangle_feature_bound(axes, R, t, tri, piece, n_out):
             else:
                 lo = s
         if found:
-            v = _convex_min(TRIANGLE, piece, n) - support_value(ELLIPSOID, axes, hull, 0.0, R, t, n)
+            v = _convex_min(np.int64(TRIANGLE), piece, n) - support_value(np.int64(ELLIPSOID), axes, hull, 0.0, R, t, n)
             if v > best:
                 best = v
-                n_out[:] = n
+                _copy(n, n_out)
     return best
 
 
@@ -468,16 +478,16 @@ def mesh_lower_bound(kind, axes, hull, delta, R, t, tris, centres, radii, enough
                 cw[i] /= axes[i]
             for i in range(3):
                 cand[1, i] = R[i, 0] * cw[0] + R[i, 1] * cw[1] + R[i, 2] * cw[2]
-        v, upper = convex_lower_bound(kind, axes, hull, delta, R, t, TRIANGLE, piece, cand, best, n_tri)
+        v, upper = convex_lower_bound(kind, axes, hull, delta, R, t, np.int64(TRIANGLE), piece, cand, best, n_tri)
         if kind == ELLIPSOID and v < best and upper - v > 1e-9:  # ascent not tight to 1 nm
             vf = _triangle_feature_bound(axes, R, t, tri, piece, n_feat)
             if vf > v:
                 v = vf
-                n_tri[:] = n_feat
+                _copy(n_feat, n_tri)
         if v < best:
             best = v
             if math.isfinite(n_tri[0]):
-                plane[:] = n_tri
+                _copy(n_tri, plane)
                 plane_support = support_value(kind, axes, hull, delta, R, t, plane)
     return best
 
