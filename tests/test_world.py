@@ -341,8 +341,9 @@ def test_broadphase_never_stale(spheroid):
 
 
 def test_callback_errors_are_raised(spheroid, monkeypatch):
-    """python-fcl swallows exceptions raised in broadphase callbacks: the world re-raises them
-    (a ball's distances are closed forms, without FCL: the spheroid's are FCL's)."""
+    """python-fcl swallows exceptions raised in broadphase callbacks: the world re-raises them.
+    (An ellipsoid's distances come from the kernel; FCL's broadphase is asked where the body
+    touches a box or a cylinder, for the penetration depth: here 5 cm into the box.)"""
     world = World(spheroid, [Box((0.3, 0, 0.1), (0.1, 0.1, 0.1))])
 
     def broken(*args, **kwargs):
@@ -350,7 +351,7 @@ def test_callback_errors_are_raised(spheroid, monkeypatch):
 
     monkeypatch.setattr(world, "_pair_value", broken)
     with pytest.raises(RuntimeError, match="boom"):
-        world.distance(I3, [0, 0, 0.1])
+        world.distance(I3, [0.15, 0, 0.1])
 
 
 def test_bounds_and_validation(sphere):
@@ -511,3 +512,22 @@ def test_room_leaves_out_what_no_horizontal_move_comes_nearer_to():
     assert World(ball, [ceiling, wall]).clearance_and_room(*pose) == pytest.approx((0.05, 0.4), abs=1e-9)
     assert World(ball, [ceiling]).clearance_and_room(*pose)[1] == math.inf
     assert World(ball, []).clearance_and_room(*pose) == (math.inf, math.inf)
+
+
+def test_the_distance_kernel_agrees_with_fcls_broadphase(spheroid):
+    """An ellipsoid's distances to boxes and cylinders come from the kernel, which starts from
+    the body centre's direction alone; FCL's broadphase refines its nearest points. Both are
+    lower bounds of one distance: within 2e-6 m of each other where free, the same where the
+    body penetrates (FCL's signed distance, asked for those poses)."""
+    rng = np.random.default_rng(11)
+    specs = [Box((0.4, 0.1, 0.1), (0.1, 0.2, 0.15), 0.4), Cylinder((-0.3, -0.2, 0.2), 0.06, 0.4, axis=(0.2, 1, 0.3)),
+             HalfSpace((0, 0, 1), 0.35)]
+    world = World(spheroid, specs)
+    R = random_rotations(200, 12)
+    t = rng.uniform([-0.5, -0.5, 0.1], [0.6, 0.5, 0.15], (200, 3))
+    kernel = world.distances(R, t)
+    broadphase = np.array([world._fcl_distance(R[i], t[i]) for i in range(200)])
+    free = broadphase > 0.0
+    assert 40 < free.sum() < 190  # both cases occur
+    np.testing.assert_allclose(kernel[free], broadphase[free], atol=2e-6, rtol=0)
+    np.testing.assert_array_equal(kernel[~free], broadphase[~free])

@@ -1,7 +1,8 @@
 """The rolling object among obstacles: distances, collision tests and certified motions.
 
 FCL (python-fcl) supplies the broadphase (``DynamicAABBTreeCollisionManager``
-instances of the static obstacles), the intersection tests, and for each nearby box or cylinder a
+instances of the static obstacles), the intersection tests, and the signed distances of
+penetrating pairs; for a body that is not an ellipsoid (a hull), for each nearby box or cylinder a
 distance with its nearest points. Added here:
 
 - **Half-spaces** in closed form, ``offset − max_body n·y`` from the body's support
@@ -12,7 +13,10 @@ distance with its nearest points. Added here:
   clearance used to certify a motion must never be too large, so each distance is a
   separating-plane bound: for any unit ``n``,
   ``min_{b ∈ obstacle} n·b − max_{a ∈ body} n·a ≤ dist(body, obstacle)``, at FCL's
-  nearest-point direction refined by an ascent over directions. Measured against
+  nearest-point direction refined by an ascent over directions (an ellipsoid's distances to
+  half-spaces, boxes and cylinders: one kernel for many poses, the ascent from the body
+  centre's direction, restarted until it settles; FCL where it does not or the body touches,
+  about 1 % of free poses). Measured against
   independent minimisations: exact (to round-off) for a sphere against every obstacle
   kind and for an ellipsoid against half-spaces and meshes; for an ellipsoid against
   boxes and cylinders never more than 1e-6 m below the true distance (median 3e-14 m).
@@ -50,7 +54,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..geometry.surface import Surface
 from .distance_bounds import (BOX, CYLINDER, ELLIPSOID, ball_distances, body_model, convex_lower_bound,
-                              halfspace_min, inside_mesh, mesh_lower_bound)
+                              halfspace_min, inside_mesh, mesh_lower_bound, pose_distances)
 from .obstacles import Box, Cylinder, HalfSpace, Mesh, real, vector
 
 __all__ = ["Certification", "PlaneBounds", "World"]
@@ -190,6 +194,14 @@ class World:
         self._ball_cylinders = (np.array([k for k, _ in cylinders], dtype=np.int64), contiguous(cylinder_params[:, :3]),
                                 contiguous(cylinder_params[:, 3:6]), contiguous(cylinder_params[:, 6]),
                                 contiguous(cylinder_params[:, 7]))
+        # An exact body's distances to half-spaces, boxes and cylinders come from one kernel
+        # for many poses (FCL's broadphase and its callbacks cost ~50 µs a pose); FCL's
+        # signed distance only where a piece's bound is ≤ 0 (penetration), and for hull bodies.
+        convex = [e for e in self._entries if e.kind in ("box", "cylinder")]
+        self._convex_types = np.array([BOX if e.kind == "box" else CYLINDER for e in convex], dtype=np.int64)
+        self._convex_params = np.zeros((len(convex), 15))
+        for row, e in zip(self._convex_params, convex):
+            row[:len(e.params)] = e.params
         # Two broadphases: collision tests see every FCL object; distances see boxes and
         # cylinders only. FCL's ellipsoid–mesh distance is slow (0.3 ms for 1280
         # triangles) and only a distance call tells a callback which obstacle it got,
@@ -247,11 +259,17 @@ class World:
 
     # -- inputs ---------------------------------------------------------------------
     @staticmethod
-    def _pose(R, t) -> tuple[np.ndarray, np.ndarray]:
+    def _pose_arrays(R, t) -> tuple[np.ndarray, np.ndarray]:
+        """R, t as contiguous float arrays of shapes (3, 3), (3,) (not yet checked finite)."""
         R = np.ascontiguousarray(R, dtype=float)
         t = np.ascontiguousarray(t, dtype=float)
         if R.shape != (3, 3) or t.shape != (3,):
             raise InvalidInputError("pose", (R.shape, t.shape), "expected R of shape (3, 3) and t of shape (3,)")
+        return R, t
+
+    @classmethod
+    def _pose(cls, R, t) -> tuple[np.ndarray, np.ndarray]:
+        R, t = cls._pose_arrays(R, t)
         if not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
             raise InvalidInputError("pose", [R.tolist(), t.tolist()], "non-finite values")
         return R, t
@@ -331,10 +349,17 @@ class World:
             penetration depth, for meshes some value ≤ 0), ``+inf`` without obstacles.
             Never larger than the true distance: safe to certify motions with.
         """
+        if self._body.exact and not self._ball:  # the kernel checks the pose is finite
+            R, t = self._pose_arrays(R, t)
+            return float(self._exact_body_distances(R[None], t[None])[0])
         R, t = self._pose(R, t)
         if self._ball:
             return float(self._ball_distances(t[None])[0])
         self.checks += 1
+        return self._fcl_distance(R, t)
+
+    def _fcl_distance(self, R, t) -> float:
+        """:meth:`distance` by FCL's broadphase, each box or cylinder pair refined by a bound."""
         best = math.inf
         if self._hs_offsets.size:
             best = halfspace_min(*self._kernel_body(), R, t, self._hs_normals, self._hs_offsets)[0]
@@ -347,6 +372,10 @@ class World:
             self._distance_manager.distance(self._body_obj, None, self._distance_callback)
             self._raise_query_error()
             best = self._query_best
+        return self._with_meshes(best, R, t)
+
+    def _with_meshes(self, best: float, R, t) -> float:
+        """The least of ``best`` (the other obstacles' bound) and the meshes' bounds at pose (R, t)."""
         if self._meshes and best > 0.0:
             # The body's bounding sphere against each mesh's AABB: nearest first, stop when no nearer.
             gap = np.linalg.norm(np.maximum(np.maximum(self._mesh_lo - t, t - self._mesh_hi), 0.0), axis=1)
@@ -359,14 +388,28 @@ class World:
                     break
         return float(best)
 
+    def _exact_body_distances(self, R, t) -> np.ndarray:
+        """:meth:`distance` of an exact body at each pose, R (N, 3, 3), t (N, 3), checked: (N,)."""
+        self.checks += len(t)
+        b = self._body
+        d, resolved = pose_distances(b.kind, b.axes, b.hull, b.hull_margin, b.bounding_radius, R, t,
+                                     self._hs_normals, self._hs_offsets, self._convex_types, self._convex_params)
+        if self._meshes or not resolved.all():
+            for i in range(len(t)):
+                d[i] = self._with_meshes(d[i], R[i], t[i]) if resolved[i] else self._fcl_distance(*self._pose(R[i], t[i]))
+        return d
+
     def distances(self, R, t) -> np.ndarray:
         """:meth:`distance` of each pose: R (N, 3, 3), t (N, 3) → (N,)."""
         R = np.asarray(R, dtype=float)
         t = np.asarray(t, dtype=float)
         if R.ndim != 3 or R.shape[1:] != (3, 3) or t.shape != (R.shape[0], 3):
             raise InvalidInputError("poses", (R.shape, t.shape), "expected R (N, 3, 3) and t (N, 3)")
-        if self._ball and np.all(np.isfinite(R)) and np.all(np.isfinite(t)):
-            return self._ball_distances(t)
+        if np.all(np.isfinite(R)) and np.all(np.isfinite(t)):
+            if self._ball:
+                return self._ball_distances(t)
+            if self._body.exact:
+                return self._exact_body_distances(np.ascontiguousarray(R), np.ascontiguousarray(t))
         return np.array([self.distance(R[i], t[i]) for i in range(R.shape[0])])
 
     def _ball_distances(self, centres: np.ndarray) -> np.ndarray:

@@ -328,6 +328,70 @@ def convex_lower_bound(kind, axes, hull, delta, R, t, otype, P, candidates, enou
     return best, upper
 
 
+#: A convex pair's bound is refined until it is within this (m) of the smallest support-point gap
+#: seen (the true distance lies between them, for an exact body) ...
+TIGHT = 1e-9
+#: ... or for this many ascents of :func:`convex_lower_bound`, each from the last one's direction.
+_TIGHT_ROUNDS = 16
+
+
+@njit(cache=True)
+def tight_convex_bound(kind, axes, hull, delta, R, t, otype, P, enough, n_out):
+    """:func:`convex_lower_bound` from the body centre's direction alone, restarted from its own
+    direction until within :data:`TIGHT` of the gap, at least ``enough`` or ≤ 0 (touching):
+    ``(bound, settled)``, ``settled`` False when the rounds ran out first (near a box's edge the
+    ascent creeps: there FCL's nearest points are the better start). Random ellipsoid–box and
+    –cylinder pairs take 2 rounds on average."""
+    start = np.full((1, 3), np.nan)
+    best = -np.inf
+    for _ in range(_TIGHT_ROUNDS):
+        v, gap = convex_lower_bound(kind, axes, hull, delta, R, t, otype, P, start, enough, n_out)
+        best = max(best, v)
+        if v >= enough or v <= 0.0 or not gap - v > TIGHT or not math.isfinite(n_out[0]):
+            return best, True
+        _copy(n_out, start[0])
+    return best, False
+
+
+@njit(cache=True)
+def pose_distances(kind, axes, hull, delta, radius, R, t, hs_normals, hs_offsets, otypes, params):
+    """Distance bounds of an exact body (ellipsoid kind, bounding radius ``radius``) at poses R (N, 3, 3),
+    t (N, 3) to half-spaces and convex pieces (``otypes`` (m,), packed ``params`` (m, 15)):
+    ``(bounds (N,), resolved (N,))``, each the least over the obstacles, a piece skipped when
+    its distance from the body centre less ``radius`` is no nearer than the least so far.
+    ``resolved`` is False where a piece's bound is ≤ 0 (touching, penetrating or within the
+    bound's slack, which FCL's signed distance tells apart) or not settled: the caller asks
+    FCL there; and where the pose is not finite (nan)."""
+    N = t.shape[0]
+    out = np.empty(N)
+    resolved = np.ones(N, dtype=np.bool_)
+    q = np.empty(3)
+    n = np.empty(3)
+    for i in range(N):
+        finite = True
+        for j in range(3):
+            finite = finite and math.isfinite(t[i, j])
+            for m in range(3):
+                finite = finite and math.isfinite(R[i, j, m])
+        if not finite:
+            out[i], resolved[i] = np.nan, False
+            continue
+        best = halfspace_min(kind, axes, hull, delta, R[i], t[i], hs_normals, hs_offsets)[0]
+        for k in range(otypes.shape[0]):
+            if best <= 0.0:
+                break
+            _convex_project(otypes[k], params[k], t[i], q)
+            if math.sqrt((q[0] - t[i, 0]) ** 2 + (q[1] - t[i, 1]) ** 2 + (q[2] - t[i, 2]) ** 2) - radius >= best:
+                continue
+            v, settled = tight_convex_bound(kind, axes, hull, delta, R[i], t[i], otypes[k], params[k], best, n)
+            if v < best:
+                best = v
+                if best <= 0.0 or not settled:
+                    resolved[i] = False
+        out[i] = best
+    return out, resolved
+
+
 @njit(cache=True)
 def _ellipsoid_point_direction(axes, R, t, v, out) -> bool:
     """World unit direction from the ellipsoid's nearest point to the point v, into out;
