@@ -394,9 +394,14 @@ class World:
         b = self._body
         d, resolved = pose_distances(b.kind, b.axes, b.hull, b.hull_margin, b.bounding_radius, R, t,
                                      self._hs_normals, self._hs_offsets, self._convex_types, self._convex_params)
-        if self._meshes or not resolved.all():
-            for i in range(len(t)):
-                d[i] = self._with_meshes(d[i], R[i], t[i]) if resolved[i] else self._fcl_distance(*self._pose(R[i], t[i]))
+        for i in np.flatnonzero(~resolved):
+            d[i] = self._fcl_distance(*self._pose(R[i], t[i]))
+        if self._meshes:
+            # The meshes' AABB prefilter of _with_meshes for all poses at once: most are far.
+            gap = np.linalg.norm(np.maximum(np.maximum(self._mesh_lo - t[:, None], t[:, None] - self._mesh_hi), 0.0),
+                                 axis=2).min(axis=1) - self.bounding_radius
+            for i in np.flatnonzero(resolved & (gap < d)):
+                d[i] = self._with_meshes(d[i], R[i], t[i])
         return d
 
     def distances(self, R, t) -> np.ndarray:
