@@ -197,3 +197,20 @@ def test_a_ball_rolls_the_route_through_a_gap_and_turns_where_there_is_room():
     report = verify_trajectory(body_of(ball), R, t, found.path.x, obstacles=world)
     assert report.ok, report.summary()
     assert found.path.s[-1] < 3.0  # 1 m of route and one turn (about 2 rad × r plus detours)
+
+
+def test_an_slsqp_run_that_stands_still_is_ended():
+    """SLSQP stuck where its line search fails takes steps of ~1e-12 for its remaining
+    iterations (the corridor's direct search: 100 of them); ten such in a row end the run,
+    and a run that moves is never ended."""
+    from ompl_rolling.optimize.connection import STALL_ITERATIONS, _Stalled, _stall_watch
+
+    z = np.array([1.0, -2.0, 0.5])
+    moving = _stall_watch(z)
+    for k in range(50):
+        moving(z + 1e-6 * (k + 1))  # steps of 1e-6: progress
+    still = _stall_watch(z)
+    for _ in range(STALL_ITERATIONS - 1):
+        still(z + 1e-13)
+    with pytest.raises(_Stalled):
+        still(z + 1e-13)

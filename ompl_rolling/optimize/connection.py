@@ -61,6 +61,30 @@ class _Stop(Exception):
     """The work budget is used up, or should_stop said so."""
 
 
+class _Stalled(Exception):
+    """SLSQP's iterate has stood still (see :func:`_stall_watch`)."""
+
+
+#: SLSQP iterations in a row whose step is below STALL_STEP (relative to the iterate) that end a run:
+#: stuck at a point it cannot leave (its line search fails there every time), it never recovers.
+STALL_ITERATIONS = 10
+STALL_STEP = 1e-8
+
+
+def _stall_watch(z0) -> Callable[[np.ndarray], None]:
+    """An SLSQP callback raising :class:`_Stalled` after STALL_ITERATIONS still iterations."""
+    last = np.array(z0, dtype=float)
+    still = 0
+
+    def callback(z):
+        nonlocal last, still
+        still = still + 1 if np.linalg.norm(z - last) <= STALL_STEP * (1.0 + np.linalg.norm(z)) else 0
+        last = np.array(z, dtype=float)
+        if still >= STALL_ITERATIONS:
+            raise _Stalled
+    return callback
+
+
 @dataclass(frozen=True)
 class ConnectionOptions:
     """How a connection is searched for.
@@ -75,7 +99,7 @@ class ConnectionOptions:
         long.
     candidates : initial paths tried (four fixed shapes, then random ones drawn with ``seed``).
     starts : how many initial paths that reach the equations are shortened by SLSQP.
-    iterations : SLSQP iterations per start.
+    iterations : SLSQP iterations per start (fewer where its iterate stands still, :data:`STALL_ITERATIONS`).
     initial_length : length (m) of the initial paths; default ``distance + size × rotation``.
     max_length : longest path allowed (m); default ``max_length_factor × max(distance, size)``.
     max_rolls : work budget of one connection, in rolls of the path.
@@ -492,11 +516,12 @@ def _shorten(surface, world, start, goal, spline: ArcSpline, options: Connection
             constraints.append({"type": "ineq", "fun": ev.constraints, "jac": ev.constraint_jacobian})
         try:
             minimize(spline.objective, z, jac=spline.objective_gradient, method="SLSQP", bounds=spline.bounds,
-                     constraints=constraints, options={"maxiter": options.iterations, "ftol": 1e-10})
+                     constraints=constraints, callback=_stall_watch(z),
+                     options={"maxiter": options.iterations, "ftol": 1e-10})
         except _Stop:
             if ev.best is None:
                 raise
-        except (ValueError, np.linalg.LinAlgError, ArithmeticError):
+        except (_Stalled, ValueError, np.linalg.LinAlgError, ArithmeticError):
             pass
         if ev.best is None:
             return None
