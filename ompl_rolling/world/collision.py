@@ -54,7 +54,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..geometry.surface import Surface
 from .distance_bounds import (BOX, CYLINDER, ELLIPSOID, ball_distances, body_model, convex_lower_bound,
-                              halfspace_min, inside_mesh, mesh_lower_bound, pose_distances)
+                              halfspace_distances, halfspace_min, inside_mesh, mesh_lower_bound, pose_distances)
 from .obstacles import Box, Cylinder, HalfSpace, Mesh, real, vector
 
 __all__ = ["Certification", "PlaneBounds", "World"]
@@ -438,15 +438,12 @@ class World:
         if self._ball:
             return self._ball_obstacle_distances(t[None])[0]
         out = np.empty(len(self._entries))
-        kb = self._kernel_body()
+        out[self._hs_index] = halfspace_distances(*self._kernel_body(), R, t, self._hs_normals, self._hs_offsets)
         self._set_body(R, t)
         for k, e in enumerate(self._entries):
-            if e.kind == "halfspace":
-                row = int(np.flatnonzero(self._hs_index == k)[0])
-                out[k] = halfspace_min(*kb, R, t, self._hs_normals[row:row + 1], self._hs_offsets[row:row + 1])[0]
-            elif e.kind == "mesh":
+            if e.kind == "mesh":
                 out[k] = self._mesh_value(k, R, t)
-            else:
+            elif e.kind != "halfspace":
                 kk, d, p_body, p_obs = self._fcl_pair(self._body_obj, e.fcl_object)
                 out[k] = self._pair_value(kk, d, p_body, p_obs, R, t)
         return out

@@ -80,6 +80,15 @@ def support_point(kind, axes, hull, delta, R, t, n, out):
 
 
 @njit(cache=True)
+def halfspace_distances(kind, axes, hull, delta, R, t, normals, offsets):
+    """Signed distances (k,) to half-spaces ``normals[k]·p > offsets[k]`` (unit normals)."""
+    out = np.empty(normals.shape[0])
+    for k in range(normals.shape[0]):
+        out[k] = offsets[k] - support_value(kind, axes, hull, delta, R, t, normals[k])
+    return out
+
+
+@njit(cache=True)
 def halfspace_min(kind, axes, hull, delta, R, t, normals, offsets):
     """(smallest signed distance, its index) over half-spaces ``normals[k]·p > offsets[k]`` (unit normals)."""
     best, arg = np.inf, -1
