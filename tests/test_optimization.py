@@ -200,17 +200,28 @@ def test_a_ball_rolls_the_route_through_a_gap_and_turns_where_there_is_room():
 
 
 def test_an_slsqp_run_that_stands_still_is_ended():
-    """SLSQP stuck where its line search fails takes steps of ~1e-12 for its remaining
-    iterations (the corridor's direct search: 100 of them); ten such in a row end the run,
-    and a run that moves is never ended."""
-    from ompl_rolling.optimize.connection import STALL_ITERATIONS, _Stalled, _stall_watch
+    """SLSQP stuck where its line search fails stays at one iterate for its remaining
+    iterations (the corridor's direct search: 100 of them); ten such in a row end the run. A
+    run that converges slowly is not ended: near a curved equality constraint (the Maratos
+    effect) the full steps' trial points stand still while the shortened steps move the iterate."""
+    from scipy.optimize import minimize
+
+    from ompl_rolling.optimize.connection import STALL_ITERATIONS, _Stalled, _StallWatch
 
     z = np.array([1.0, -2.0, 0.5])
-    moving = _stall_watch(z)
-    for k in range(50):
-        moving(z + 1e-6 * (k + 1))  # steps of 1e-6: progress
-    still = _stall_watch(z)
-    for _ in range(STALL_ITERATIONS - 1):
+    still = _StallWatch(lambda x: np.zeros(3))
+    for _ in range(STALL_ITERATIONS):
         still(z + 1e-13)
     with pytest.raises(_Stalled):
         still(z + 1e-13)
+    circle = [{"type": "eq", "fun": lambda x: x[0] ** 2 + x[1] ** 2 - 1.0, "jac": lambda x: 2.0 * x}]
+    for c, angle in [(5.0, 3e-4), (20.0, 1e-3), (100.0, 1e-3)]:  # 18, 87 and 200 (all) iterations
+        def objective(x, c=c):
+            return c * (x[0] ** 2 + x[1] ** 2 - 1.0) - x[0]
+
+        def gradient(x, c=c):
+            return np.array([2.0 * c * x[0] - 1.0, 2.0 * c * x[1]])
+        runs = [minimize(objective, [math.cos(angle), math.sin(angle)], method="SLSQP", jac=jac, constraints=circle,
+                         options={"maxiter": 200, "ftol": 1e-16}) for jac in (gradient, _StallWatch(gradient))]
+        assert runs[1].nit == runs[0].nit
+        np.testing.assert_array_equal(runs[1].x, runs[0].x)

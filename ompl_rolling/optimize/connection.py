@@ -62,7 +62,7 @@ class _Stop(Exception):
 
 
 class _Stalled(Exception):
-    """SLSQP's iterate has stood still (see :func:`_stall_watch`)."""
+    """SLSQP's iterate has stood still (see :class:`_StallWatch`)."""
 
 
 #: SLSQP iterations in a row whose step is below STALL_STEP (relative to the iterate) that end a run:
@@ -71,18 +71,26 @@ STALL_ITERATIONS = 10
 STALL_STEP = 1e-8
 
 
-def _stall_watch(z0) -> Callable[[np.ndarray], None]:
-    """An SLSQP callback raising :class:`_Stalled` after STALL_ITERATIONS still iterations."""
-    last = np.array(z0, dtype=float)
-    still = 0
+class _StallWatch:
+    """The objective's gradient for SLSQP, raising :class:`_Stalled` once STALL_ITERATIONS
+    iterates in a row have moved less than STALL_STEP. SLSQP asks for the gradients once at
+    each accepted iterate, so their points are the iterates (its ``callback`` is given the full
+    step's trial point, which may stand still while a shortened line search moves the iterate)."""
 
-    def callback(z):
-        nonlocal last, still
-        still = still + 1 if np.linalg.norm(z - last) <= STALL_STEP * (1.0 + np.linalg.norm(z)) else 0
-        last = np.array(z, dtype=float)
-        if still >= STALL_ITERATIONS:
-            raise _Stalled
-    return callback
+    def __init__(self, gradient: Callable[[np.ndarray], np.ndarray]):
+        self._gradient = gradient
+        self._last: np.ndarray | None = None
+        self._still = 0
+
+    def __call__(self, z: np.ndarray) -> np.ndarray:
+        z = np.array(z, dtype=float)
+        if self._last is not None:
+            still = np.linalg.norm(z - self._last) <= STALL_STEP * (1.0 + np.linalg.norm(z))
+            self._still = self._still + 1 if still else 0
+            if self._still >= STALL_ITERATIONS:
+                raise _Stalled
+        self._last = z
+        return self._gradient(z)
 
 
 @dataclass(frozen=True)
@@ -515,8 +523,8 @@ def _shorten(surface, world, start, goal, spline: ArcSpline, options: Connection
         if ev.constraint_count:
             constraints.append({"type": "ineq", "fun": ev.constraints, "jac": ev.constraint_jacobian})
         try:
-            minimize(spline.objective, z, jac=spline.objective_gradient, method="SLSQP", bounds=spline.bounds,
-                     constraints=constraints, callback=_stall_watch(z),
+            minimize(spline.objective, z, jac=_StallWatch(spline.objective_gradient), method="SLSQP",
+                     bounds=spline.bounds, constraints=constraints,
                      options={"maxiter": options.iterations, "ftol": 1e-10})
         except _Stop:
             if ev.best is None:

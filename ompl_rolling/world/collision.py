@@ -390,10 +390,10 @@ class World:
 
     def _exact_body_distances(self, R, t) -> np.ndarray:
         """:meth:`distance` of an exact body at each pose, R (N, 3, 3), t (N, 3), checked: (N,)."""
-        self.checks += len(t)
         b = self._body
         d, resolved = pose_distances(b.kind, b.axes, b.hull, b.hull_margin, b.bounding_radius, R, t,
                                      self._hs_normals, self._hs_offsets, self._convex_types, self._convex_params)
+        self.checks += int(np.count_nonzero(~np.isnan(d)))  # (nan: a pose not finite, refused below)
         for i in np.flatnonzero(~resolved):
             d[i] = self._fcl_distance(*self._pose(R[i], t[i]))
         if self._meshes:
