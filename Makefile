@@ -7,9 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
-	# --no-compile: pip byte-compiles every installed module otherwise (19 of its 47 s here);
-	# Python compiles the few it imports, once, on first import.
-	$(PY) -m pip install --quiet --disable-pip-version-check --no-compile -e '.[test]'
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	$(VENV)/bin/ompl-rolling info --warm  # compiles the numba kernels once (cached on disk)
 	touch $(STAMP)
 
