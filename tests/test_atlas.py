@@ -181,3 +181,39 @@ def test_a_users_atlas_that_leaves_out_a_point_stops_there():
     with pytest.raises(DevelopmentFailed, match="left the chart's regular domain") as failure:
         develop(twice, [0.5, 0.0], 0.0, [0.0, 0.0], [math.pi], [0.2])  # along x_o backwards: to u1 = 0
     assert failure.value.s_reached < 0.2
+
+
+def test_the_verifiers_body_of_a_users_atlas_has_every_chart():
+    """The verifier's body of a user's atlas (AtlasBody: a ChartBody per chart) gives the exact
+    ellipsoid's support and its Hessian in every direction, also where the first chart alone
+    refuses them (its poles); a roll over that pole verifies, and the same roll slipping fails."""
+    from ompl_rolling.errors import ChartDomainError
+    from ompl_rolling.geometry.atlas import join_charts
+    from ompl_rolling.kinematics.rolling import RollingState, roll_polyline
+    from ompl_rolling.verification import AtlasBody, ChartBody, EllipsoidBody, body_of, verify_trajectory
+
+    axes = (0.12, 0.10, 0.08)
+    user = join_charts([ellipsoid_chart(axes, 2), ellipsoid_chart(axes, 0)], samples=8)
+    body, exact = body_of(user), EllipsoidBody(axes)
+    assert isinstance(body, AtlasBody)
+    rng = np.random.default_rng(8)
+    n = np.concatenate([rng.normal(size=(200, 3)), [0.0, 0.0, 1.0] + 0.01 * rng.normal(size=(40, 3)),
+                        [0.0, 0.0, -1.0] + 0.01 * rng.normal(size=(40, 3))])
+    with pytest.raises(ChartDomainError):
+        ChartBody(user.point, user.domain).support(n)
+    q, value = body.support(n)
+    q_exact, value_exact = exact.support(n)
+    np.testing.assert_allclose(q, q_exact, atol=1e-12)
+    np.testing.assert_allclose(value, value_exact, atol=1e-12)
+    np.testing.assert_allclose(body.support_hessian(n[180:]), exact.support_hessian(n[180:]), atol=1e-8)
+
+    path = roll_polyline(user, RollingState.of([0.6, 0.3], [0.0, 0.0], 0.2), [(0.0, 0.25), (1.0, 0.1)])
+    assert set(path.charts.tolist()) == {0, 1}  # over the first chart's pole (u1 = 0)
+    R, t = path.poses()
+    report = verify_trajectory(body, R, t, path.x)
+    assert report.ok, report.failures
+    t_slip = t.copy()
+    drift = 1e-3 * (path.x - path.x[0])
+    t_slip[:, :2] += drift
+    slipping = verify_trajectory(body, R, t_slip, path.x + drift)
+    assert not slipping.ok and not slipping["no_slip"].passed

@@ -13,7 +13,7 @@ contact-equation code of :mod:`ompl_rolling.geometry` and
   kept private so that nothing here shares code with the package's pose module).
 """
 
-from .bodies import ChartBody, ConvexBody, EllipsoidBody, SphereBody, body_of
+from .bodies import AtlasBody, ChartBody, ConvexBody, EllipsoidBody, SphereBody, body_of
 from .rigid_body import RigidRollResult, nearest_rotation, roll_rigid_body, rolling_angular_velocity
 from .verifier import (
     Check,
@@ -25,6 +25,7 @@ from .verifier import (
 )
 
 __all__ = [
+    "AtlasBody",
     "ChartBody",
     "Check",
     "ConvexBody",

@@ -17,13 +17,13 @@ All arrays are batched on leading axes. Units are metres.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
 from ..errors import ChartDomainError, NumericalFailure
 
-__all__ = ["ChartBody", "ConvexBody", "EllipsoidBody", "SphereBody", "body_of"]
+__all__ = ["AtlasBody", "ChartBody", "ConvexBody", "EllipsoidBody", "SphereBody", "body_of"]
 
 
 @runtime_checkable
@@ -165,12 +165,16 @@ def body_of(surface) -> ConvexBody:
     Ellipsoids and spheres (anything with ``semi_axes``) get their exact support function
     (:class:`EllipsoidBody`); other surfaces with a point map ``point(u)`` and a chart
     ``domain`` (a :class:`~ompl_rolling.geometry.surface.ParametricSurface`) get a
-    :class:`ChartBody`, which uses the chart's points and nothing else of the surface.
+    :class:`ChartBody`, which uses the chart's points and nothing else of the surface, or, for
+    an atlas of several such charts, an :class:`AtlasBody` of one per chart.
     """
     axes = getattr(surface, "semi_axes", None)
     if axes is not None:
         return EllipsoidBody(tuple(axes))
-    if callable(getattr(surface, "point", None)) and getattr(surface, "domain", None) is not None:
+    charts = getattr(surface, "atlas", None) or (surface,)
+    if all(callable(getattr(c, "point", None)) and getattr(c, "domain", None) is not None for c in charts):
+        if len(charts) > 1:
+            return AtlasBody([ChartBody(c.point, c.domain, name=repr(c)) for c in charts], name=repr(surface))
         return ChartBody(surface.point, surface.domain, name=repr(surface))
     raise NotImplementedError(f"no first-principles body for {surface!r}: it has neither semi_axes "
                               "nor a point map point(u) with a chart domain")
@@ -263,7 +267,8 @@ class ChartBody:
     directions on a ParametricSurface (its ``point`` is a compiled kernel).
 
     Limitations: the chart's poles (outside its domain) are not represented, so a
-    direction whose support point is there is an error, not an approximation. The
+    direction whose support point is there is an error, not an approximation (an atlas of
+    several charts, :class:`AtlasBody`, has them in another chart). The
     convexity check and ``bounding_radius`` see the dense sample only (257 × 256 points
     of the closed domain).
     """
@@ -400,6 +405,16 @@ class ChartBody:
             best[i:i + chunk] = np.argmax(n[i:i + chunk] @ self._start_q.T, axis=1)
         return self._start_u[best].copy()
 
+    def start_depth(self, n: np.ndarray) -> np.ndarray:
+        """How deep (m,) in the domain the best start point of each unit direction (m, 3) is: its
+        distance from the nearest bounded edge as a fraction of that coordinate's range (inf
+        where both are periodic). Where it is deep, the support point is well inside."""
+        u = self._start(n)
+        depth = np.full(len(u), np.inf)
+        for c in np.flatnonzero(~self._periodic):
+            depth = np.minimum(depth, np.minimum(u[:, c] - self._lower[c], self._upper[c] - u[:, c]) / self._width[c])
+        return depth
+
     def _solve(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Chart points (m, 2), support points (m, 3) and values (m,) for unit directions (m, 3)."""
         m = len(n)
@@ -518,3 +533,55 @@ class ChartBody:
         curvature = np.where(regular, np.maximum(np.abs(lam_lo), np.abs(lam_hi)), 0.0)
         spread = np.linalg.norm(d1, axis=-1) + np.linalg.norm(d2, axis=-1)
         return curvature, spread
+
+
+# --------------------------------------------------------------------------- a body given by several charts
+
+class AtlasBody:
+    """The verifier's body for a surface given by several charts of it (a user's atlas): a
+    :class:`ChartBody` per chart, each direction's support point solved in the chart that has
+    its best start point deepest. Together the charts leave out no point of the surface (an
+    atlas's charts cover it, with overlap), so no direction is refused for a chart's poles.
+
+    ``size`` and ``bounding_radius`` are the largest of the charts'.
+    """
+
+    def __init__(self, bodies: Sequence[ChartBody], *, name: str = "atlas"):
+        self._bodies = list(bodies)
+        if not self._bodies or not all(isinstance(b, ChartBody) for b in self._bodies):
+            raise TypeError("bodies: expected one or more ChartBody")
+        self.name = str(name)
+        self.size = max(b.size for b in self._bodies)
+        self._bounding_radius = max(b.bounding_radius for b in self._bodies)
+
+    def __repr__(self) -> str:
+        return f"AtlasBody({self.name!r}, {len(self._bodies)} charts)"
+
+    @property
+    def bounding_radius(self) -> float:
+        return self._bounding_radius
+
+    def _by_chart(self, n: np.ndarray, solve):
+        """``solve(body, directions)`` for each chart's share of the unit directions n (m, 3),
+        reassembled in order: a list of arrays, one per output."""
+        chart = np.argmax(np.stack([b.start_depth(n) for b in self._bodies]), axis=0)
+        outputs = None
+        for k in np.unique(chart):
+            rows = np.flatnonzero(chart == k)
+            part = solve(self._bodies[k], n[rows])
+            if outputs is None:
+                outputs = [np.empty((len(n),) + p.shape[1:]) for p in part]
+            for out, p in zip(outputs, part):
+                out[rows] = p
+        return outputs
+
+    def support(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nhat = _unit_directions(n)
+        q, value = self._by_chart(nhat.reshape(-1, 3), lambda body, d: body.support(d))
+        return q.reshape(nhat.shape), value.reshape(nhat.shape[:-1])
+
+    def support_hessian(self, n: np.ndarray) -> np.ndarray:
+        nhat = _unit_directions(n)
+        [H] = self._by_chart(nhat.reshape(-1, 3), lambda body, d: (body.support_hessian(d),))
+        return H.reshape(nhat.shape[:-1] + (3, 3))
+
