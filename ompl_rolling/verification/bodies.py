@@ -564,6 +564,8 @@ class AtlasBody:
     def _by_chart(self, n: np.ndarray, solve):
         """``solve(body, directions)`` for each chart's share of the unit directions n (m, 3),
         reassembled in order: a list of arrays, one per output."""
+        if not len(n):
+            return list(solve(self._bodies[0], n))
         chart = np.argmax(np.stack([b.start_depth(n) for b in self._bodies]), axis=0)
         outputs = None
         for k in np.unique(chart):
