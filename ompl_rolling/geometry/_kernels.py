@@ -266,7 +266,8 @@ def _call_chart(typingctx, address, u1, u2, out):
 
 @njit(cache=True)
 def chart_derivs(address, p, u1, u2, D):
-    """Derivatives of a user's chart by fourth-order central differences, steps p = (h1, h2).
+    """Derivatives of a user's chart by fourth-order central differences, steps p = (h1, h2),
+    from 17 chart points.
 
     Truncation falls as h⁴ and round-off in the second derivatives grows as ε/h²:
     steps near 1e-3 of the coordinate range balance them at about 1e-10 relative.
@@ -284,16 +285,16 @@ def chart_derivs(address, p, u1, u2, D):
         D[3, r] = (16.0 * (f[1, r] + f[2, r]) - (f[3, r] + f[4, r]) - 30.0 * f[0, r]) / (12.0 * h1 * h1)
         D[5, r] = (16.0 * (f[5, r] + f[6, r]) - (f[7, r] + f[8, r]) - 30.0 * f[0, r]) / (12.0 * h2 * h2)
         D[4, r] = 0.0
-    # Mixed derivative: the 4th-order stencil applied in u2 to the u1-derivative.
-    weights = (-1.0, 8.0, -8.0, 1.0)
-    offsets = (2.0, 1.0, -1.0, -2.0)
+    # Mixed derivative: the diagonal crosses at steps h and 2h, (f(+,+) − f(+,−) − f(−,+) +
+    # f(−,−)) / (4 h1 h2) = f_uv + (h1² f_uuuv + h2² f_uvvv) / 6 + O(h⁴) and four times that
+    # term at 2h: Richardson's (4 near − far) / 3 is fourth order, from 8 points.
     g = f[0]
-    for a in range(4):
-        for b in range(4):
-            _call_chart(address, u1 - offsets[a] * h1, u2 - offsets[b] * h2, g)
-            w = weights[a] * weights[b] / (144.0 * h1 * h2)
-            for r in range(3):
-                D[4, r] += w * g[r]
+    for scale, w in ((1.0, 4.0 / (3.0 * 4.0 * h1 * h2)), (2.0, -1.0 / (3.0 * 16.0 * h1 * h2))):
+        for s1 in (1.0, -1.0):
+            for s2 in (1.0, -1.0):
+                _call_chart(address, u1 + s1 * scale * h1, u2 + s2 * scale * h2, g)
+                for r in range(3):
+                    D[4, r] += s1 * s2 * w * g[r]
 
 
 @njit(cache=True)
