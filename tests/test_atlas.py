@@ -217,3 +217,38 @@ def test_the_verifiers_body_of_a_users_atlas_has_every_chart():
     t_slip[:, :2] += drift
     slipping = verify_trajectory(body, R, t_slip, path.x + drift)
     assert not slipping.ok and not slipping["no_slip"].passed
+
+
+def test_the_verifiers_body_where_a_users_charts_overlap_thinly():
+    """A band (latitudes 0.5 to π − 0.5) and two caps that overlap it by 3 %: where they overlap,
+    each chart's best start point is as deep as the start grid's margin allows, whether or not it
+    has the support point; a direction refused by the chart chosen goes to the next, and every
+    support is the exact ellipsoid's."""
+    from ompl_rolling.geometry.atlas import join_charts
+    from ompl_rolling.geometry.surface import ChartDomain, ParametricSurface
+    from ompl_rolling.verification import EllipsoidBody, body_of
+
+    a, b, c = 0.12, 0.10, 0.08
+    edge = 0.5
+
+    def band(u1, u2):
+        return (a * math.sin(u1) * math.cos(u2), b * math.sin(u1) * math.sin(u2), c * math.cos(u1))
+
+    def top(u1, u2):
+        return (a * u1, b * u2, c * math.sqrt(1.0 - u1 * u1 - u2 * u2))
+
+    def bottom(u1, u2):
+        return (a * u2, b * u1, -c * math.sqrt(1.0 - u1 * u1 - u2 * u2))
+
+    s = 1.03 * math.sin(edge)
+    cap = ChartDomain((-s, -s), (s, s), (False, False))
+    user = join_charts([ParametricSurface(band, ChartDomain((edge, -math.pi), (math.pi - edge, math.pi), (False, True))),
+                        ParametricSurface(top, cap), ParametricSurface(bottom, cap)], samples=8)
+    theta, phi = np.meshgrid(np.concatenate([np.linspace(0.4, 0.53, 14), math.pi - np.linspace(0.4, 0.53, 14)]),
+                             np.linspace(-math.pi, math.pi, 24, endpoint=False), indexing="ij")
+    p = np.stack([a * np.sin(theta) * np.cos(phi), b * np.sin(theta) * np.sin(phi), c * np.cos(theta)], -1)
+    n = (p / np.array([a * a, b * b, c * c])).reshape(-1, 3)  # the outward normals at latitudes near the band's edge
+    q, value = body_of(user).support(n)
+    q_exact, value_exact = EllipsoidBody((a, b, c)).support(n)
+    np.testing.assert_allclose(q, q_exact, atol=1e-12)
+    np.testing.assert_allclose(value, value_exact, atol=1e-12)

@@ -563,19 +563,44 @@ class AtlasBody:
 
     def _by_chart(self, n: np.ndarray, solve):
         """``solve(body, directions)`` for each chart's share of the unit directions n (m, 3),
-        reassembled in order: a list of arrays, one per output."""
+        reassembled in order: a list of arrays, one per output. Each direction goes to the chart
+        that has its best start point deepest, then, where that chart refuses it (its support
+        point lies beyond the domain: start points are never shallower than the start grid's
+        margin, so where charts overlap thinly several tie), to the next deepest, and so on."""
         if not len(n):
             return list(solve(self._bodies[0], n))
-        chart = np.argmax(np.stack([b.start_depth(n) for b in self._bodies]), axis=0)
+        depth = np.stack([b.start_depth(n) for b in self._bodies])
+        preference = np.argsort(-depth, axis=0, kind="stable")  # (charts, m): best first
         outputs = None
-        for k in np.unique(chart):
-            rows = np.flatnonzero(chart == k)
-            part = solve(self._bodies[k], n[rows])
-            if outputs is None:
-                outputs = [np.empty((len(n),) + p.shape[1:]) for p in part]
-            for out, p in zip(outputs, part):
-                out[rows] = p
-        return outputs
+        pending = np.arange(len(n))
+        refused = None
+        for rank in range(len(self._bodies)):
+            left = []
+            for k, body in enumerate(self._bodies):
+                rows = pending[preference[rank, pending] == k]
+                if not rows.size:
+                    continue
+                try:
+                    solved = [(rows, solve(body, n[rows]))]
+                except ChartDomainError:  # some of them are beyond this chart: each alone
+                    solved = []
+                    for r in rows:
+                        try:
+                            solved.append((rows[rows == r], solve(body, n[r:r + 1])))
+                        except ChartDomainError as exc:
+                            left.append(r)
+                            refused = exc
+                for idx, part in solved:
+                    if outputs is None:
+                        outputs = [np.empty((len(n),) + p.shape[1:]) for p in part]
+                    for out, p in zip(outputs, part):
+                        out[idx] = p
+            pending = np.array(left, dtype=np.int64)
+            if not pending.size:
+                return outputs
+        raise ChartDomainError("n", np.round(n[pending[:3]], 9).tolist(),
+                               f"{len(pending)} of {len(n)} directions have their support point outside every "
+                               f"chart of {self.name}") from refused
 
     def support(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         nhat = _unit_directions(n)
