@@ -377,9 +377,8 @@ class World:
     def _with_meshes(self, best: float, R, t) -> float:
         """The least of ``best`` (the other obstacles' bound) and the meshes' bounds at pose (R, t)."""
         if self._meshes and best > 0.0:
-            # The body's bounding sphere against each mesh's AABB: nearest first, stop when no nearer.
-            gap = np.linalg.norm(np.maximum(np.maximum(self._mesh_lo - t, t - self._mesh_hi), 0.0), axis=1)
-            gap -= self.bounding_radius
+            # Nearest mesh first, stop when no nearer.
+            gap = self._mesh_gaps(t)
             for j in np.argsort(gap):
                 if gap[j] >= best:
                     break
@@ -387,6 +386,13 @@ class World:
                 if best <= 0.0:
                     break
         return float(best)
+
+    def _mesh_gaps(self, t) -> np.ndarray:
+        """Lower bounds (..., meshes) on the distance to each mesh of the body centred at t (..., 3):
+        its bounding sphere's distance from the mesh's AABB."""
+        t = np.asarray(t)[..., None, :]
+        outside = np.maximum(np.maximum(self._mesh_lo - t, t - self._mesh_hi), 0.0)
+        return np.linalg.norm(outside, axis=-1) - self.bounding_radius
 
     def _exact_body_distances(self, R, t) -> np.ndarray:
         """:meth:`distance` of an exact body at each pose, R (N, 3, 3), t (N, 3), checked: (N,)."""
@@ -396,11 +402,8 @@ class World:
         self.checks += int(np.count_nonzero(~np.isnan(d)))  # (nan: a pose not finite, refused below)
         for i in np.flatnonzero(~resolved):
             d[i] = self._fcl_distance(*self._pose(R[i], t[i]))
-        if self._meshes:
-            # The meshes' AABB prefilter of _with_meshes for all poses at once: most are far.
-            gap = np.linalg.norm(np.maximum(np.maximum(self._mesh_lo - t[:, None], t[:, None] - self._mesh_hi), 0.0),
-                                 axis=2).min(axis=1) - self.bounding_radius
-            for i in np.flatnonzero(resolved & (gap < d)):
+        if self._meshes:  # (the prefilter of _with_meshes for all poses at once: most are far)
+            for i in np.flatnonzero(resolved & (self._mesh_gaps(t).min(axis=-1) < d)):
                 d[i] = self._with_meshes(d[i], R[i], t[i])
         return d
 
