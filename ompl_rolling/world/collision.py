@@ -195,8 +195,8 @@ class World:
                                 contiguous(cylinder_params[:, 3:6]), contiguous(cylinder_params[:, 6]),
                                 contiguous(cylinder_params[:, 7]))
         # An exact body's distances to half-spaces, boxes and cylinders come from one kernel
-        # for many poses (FCL's broadphase and its callbacks cost ~50 µs a pose); FCL's
-        # signed distance only where a piece's bound is ≤ 0 (penetration), and for hull bodies.
+        # for many poses (FCL's broadphase and its callbacks cost ~50 µs a pose); FCL only
+        # where a piece's bound is ≤ 0 (its signed distance) or does not settle, and for hull bodies.
         convex = [e for e in self._entries if e.kind in ("box", "cylinder")]
         self._convex_types = np.array([BOX if e.kind == "box" else CYLINDER for e in convex], dtype=np.int64)
         self._convex_params = np.zeros((len(convex), 15))
