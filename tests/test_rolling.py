@@ -153,17 +153,49 @@ def test_samples_are_dense_and_include_segment_ends(spheroid):
     np.testing.assert_allclose(np.linalg.norm(np.diff(path.x, axis=0), axis=1), np.diff(path.s), atol=1e-14)
 
 
-def test_general_curve_stops_at_the_chart_boundary(sphere):
-    """roll_curve checks the domain continuously, not only at its samples."""
-    from ompl_rolling.geometry.development import DevelopmentFailed
+@pytest.mark.parametrize("axes, length, curvature", [((0.1, 0.1, 0.1), 2 * math.pi * 0.1, 0.0),
+                                                     ((0.04, 0.04, 0.07), 0.35, 0.0),
+                                                     ((0.09, 0.12, 0.06), 0.3, 3.0)])
+def test_general_curve_crosses_the_poles_of_its_chart(axes, length, curvature):
+    """roll_curve goes on in the atlas's other charts near its chart's poles: a ball rolled straight
+    for a whole turn (over both poles), an egg end over end, a triaxial body on an arc over the end
+    of its longest axis; against the rigid-body roller (no chart, no contact equation) and the
+    compiled development of the same arc."""
+    from ompl_rolling.geometry.surface import Ellipsoid
+    from ompl_rolling.verification import body_of, roll_rigid_body, verify_trajectory
 
+    surface = Ellipsoid(axes)
+    state = RollingState.of([0.4, 0.3], [0.1, -0.2], 0.0)  # heading π runs to the pole u1 = 0
+    path = roll_curve(surface, state, lambda s: math.pi + curvature * s, length)
+    assert len(np.unique(path.charts)) >= 2 and path.charts[-1] == surface.chart_index
+    R, t = path.poses()
+    reference = roll_rigid_body(body_of(surface), R[0], t[0], [[math.pi, length, curvature]])
+    assert rotation_angle(R[-1], reference.final_R) < 1e-9
+    np.testing.assert_allclose(t[-1], reference.final_t, atol=1e-9 * surface.size)
+    assert verify_trajectory(body_of(surface), R, t, path.x).ok
+    compiled = roll_path(surface, state, [[math.pi, length, curvature]]).final_state
+    end = path.final_state
+    np.testing.assert_allclose(end.u, compiled.u, atol=1e-9)
+    assert end.psi == pytest.approx(compiled.psi, abs=1e-9)  # the same branch of ψ
+
+
+def test_general_curve_stops_at_the_edge_of_a_single_chart():
+    """On a user's surface of one chart roll_curve checks the domain continuously, not only at
+    its samples."""
+    from ompl_rolling.geometry.development import DevelopmentFailed
+    from ompl_rolling.geometry.surface import ChartDomain, ParametricSurface
+
+    def ball(u1, u2):
+        return (0.1 * math.cos(u1), 0.1 * math.sin(u1) * math.cos(u2), 0.1 * math.sin(u1) * math.sin(u2))
+
+    one_chart = ParametricSurface(ball, ChartDomain((0.02, -math.pi), (math.pi - 0.02, math.pi), (False, True)))
     # From u1 = 0.3 straight over the chart pole at u1 = 0 (domain: u1 > 0.02).
     state = RollingState.of([0.3, 0.0], [0.0, 0.0], 0.0)
     with pytest.raises(DevelopmentFailed, match=r"left the chart's regular domain") as failure:
-        roll_curve(sphere, state, lambda s: math.pi, 0.04, max_step=0.02)
+        roll_curve(one_chart, state, lambda s: math.pi, 0.04, max_step=0.02)
     assert failure.value.s_reached == pytest.approx(0.028, abs=1e-6)
-    path = roll_curve(sphere, state, lambda s: 0.0, 0.01)
-    assert np.max(np.diff(path.s)) <= 0.1 / 200 + 1e-15 and path.s[-1] == 0.01
+    path = roll_curve(one_chart, state, lambda s: 0.0, 0.01)
+    assert np.max(np.diff(path.s)) <= 0.1 / 200 + 1e-15 and path.s[-1] == 0.01 and path.chart is None
 
 
 def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):

@@ -8,9 +8,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import ChartDomainError, InvalidInputError, NumericalFailure
 from ..geometry import _kernels
-from ..geometry.development import DEFAULT_TOLERANCE, DevelopmentFailed, develop
+from ..geometry.atlas import transition
+from ..geometry.development import DEFAULT_TOLERANCE, DevelopmentFailed, develop, wrap_rows
 from ..geometry.surface import Surface
 from .pose import contact_points, state_to_pose
 
@@ -133,8 +134,13 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     at arc length s ∈ [0, length] (metres), with scipy's DOP853.
 
     Samples are evenly spaced, at most ``max_step`` apart (default
-    :func:`dense_sample_spacing`). The integration stops, with
-    :class:`DevelopmentFailed`, as soon as the contact leaves the chart's domain.
+    :func:`dense_sample_spacing`). Like :func:`roll_path` the contact may cross any point of
+    the surface: near the edge of its chart's domain the integration goes on in the chart of
+    ``surface.atlas`` that has it deepest, and back in ``surface`` once that has it
+    :data:`~ompl_rolling.geometry._kernels.RETURN_DEPTH` deep (the same rule as the compiled
+    development; samples elsewhere carry their chart, :attr:`RolledPath.chart`). The final state
+    is of ``surface``. :class:`DevelopmentFailed` as soon as the contact leaves every chart's
+    domain, or at the end if ``surface`` does not have it.
     For paths of segments and arcs prefer :func:`roll_path` (compiled, faster).
     """
     if not (np.isfinite(length) and length > 0):
@@ -144,33 +150,100 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     if not (np.isfinite(max_step) and max_step > 0):
         raise InvalidInputError("max_step", max_step, "expected a positive length")
     surface.check_in_domain(state.u, "state.u")
-    D = np.empty((6, 3))
-    rate = np.empty(_kernels.STATE_SIZE)
-
-    def rhs(s, y):
-        _kernels.surface_derivs(*surface._kernel_args, y[0], y[1], D)
-        if not _kernels.contact_rates(D, y[2], float(heading(s)), rate):
-            raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, y.copy(), s)
-        return rate.copy()
-
-    def boundary(c, bound):
-        def event(s, y):
-            return y[c] - bound
-        event.terminal = True
-        return event
-
-    dom = surface.domain
-    events = [boundary(c, b) for c in range(2) if not dom.periodic[c] for b in (dom.lower[c], dom.upper[c])]
-    y0 = np.array([*state.u, state.psi, *state.x])
-    s_eval = np.linspace(0.0, length, max(2, int(np.ceil(length / max_step)) + 1))
     from scipy.integrate import solve_ivp  # here: importing it costs 0.1 s of every start
 
-    sol = solve_ivp(rhs, (0.0, length), y0, method="DOP853", t_eval=s_eval, events=events,
-                    rtol=tolerance, atol=tolerance * surface.size * 1e-2)
-    if sol.status == 1:  # a domain boundary was reached
-        s_hit = min(float(e[0]) for e in sol.t_events if len(e))
-        raise DevelopmentFailed(_kernels.LEFT_DOMAIN, sol.y[:, -1], s_hit)
-    if not sol.success:
-        raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, sol.y[:, -1], float(sol.t[-1]))
-    return RolledPath(surface, sol.t, dom.wrap(sol.y[:2].T), sol.y[3:5].T, sol.y[2],
-                      np.array([len(sol.t) - 1]))
+    D = np.empty((6, 3))
+    rate = np.empty(_kernels.STATE_SIZE)
+    s_eval = np.linspace(0.0, length, max(2, int(np.ceil(length / max_step)) + 1))
+    atol = tolerance * surface.size * 1e-2
+    chart, y, s = surface, np.array([*state.u, state.psi, *state.x]), 0.0
+    offset = 0.0  # what the chart switches added to ψ, negated: ψ + offset is continuous
+    # With other charts to go on in, a chart is left SWITCH_DEPTH from its domain's edge (unless
+    # none has the contact deeper: then at the edge itself), as the compiled development does.
+    edge_depth = _kernels.SWITCH_DEPTH if len(surface.atlas) > 1 else 0.0
+    pieces = []  # (arc lengths, states, chart index) of every stretch in one chart
+    at_edge = returning = False
+    while True:
+        if returning or at_edge or chart.domain.depth_of_point(y[:2]) < edge_depth:
+            normal = chart.frame(y[:2])[:, 2]
+            depths = {other.chart_index: _depth_of_normal(other, normal) for other in surface.atlas}
+            target = surface if returning else surface.atlas[max(depths, key=depths.get)]
+            if target is chart:  # no chart has it deeper: go on to this one's edge
+                if edge_depth == 0.0 or depths[chart.chart_index] <= 0.0:
+                    raise DevelopmentFailed(_kernels.LEFT_DOMAIN, y, s, chart)
+                edge_depth = 0.0
+            else:
+                u_new, psi_new = transition(chart, target, y[:2], y[2])
+                psi_new = float(psi_new)
+                if target is surface:  # the branch of ψ that continues it
+                    continued = y[2] + offset
+                    psi_new = continued + math.remainder(psi_new - continued, 2 * math.pi)
+                offset += y[2] - psi_new
+                chart, y = target, np.array([*u_new, psi_new, *y[3:]])
+                edge_depth = _kernels.SWITCH_DEPTH if depths[chart.chart_index] > _kernels.SWITCH_DEPTH else 0.0
+        sol = solve_ivp(_curve_rates(chart, heading, D, rate), (s, length), y, method="DOP853",
+                        t_eval=s_eval[s_eval > s] if pieces else s_eval, rtol=tolerance, atol=atol,
+                        events=_chart_events(surface, chart, edge_depth))
+        pieces.append((sol.t, sol.y, chart.chart_index))
+        if sol.status == 0:
+            break
+        if sol.status != 1:
+            raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, sol.y[:, -1], float(sol.t[-1]), chart)
+        s, event = min((float(e[0]), k) for k, e in enumerate(sol.t_events) if len(e))
+        y = sol.y_events[event][0]
+        returning = chart is not surface and event == len(sol.t_events) - 1
+        at_edge = not returning
+
+    s_all = np.concatenate([t for t, _, _ in pieces])
+    Y = np.concatenate([states for _, states, _ in pieces], axis=1).T
+    charts = np.concatenate([np.full(len(t), k) for t, _, k in pieces])
+    if chart is not surface:  # the end, in the start's chart
+        if _depth_of_normal(surface, chart.frame(Y[-1, :2])[:, 2]) <= 0.0:
+            raise DevelopmentFailed(_kernels.LEFT_DOMAIN, Y[-1], length, chart)
+        u_end, psi_end = transition(chart, surface, Y[-1, :2], Y[-1, 2])
+        continued = Y[-1, 2] + offset
+        Y[-1, :2], Y[-1, 2] = u_end, continued + math.remainder(float(psi_end) - continued, 2 * math.pi)
+        charts[-1] = surface.chart_index
+    u = wrap_rows(surface, Y[:, :2], charts)
+    away = None if (charts == surface.chart_index).all() else charts
+    return RolledPath(surface, s_all, u, Y[:, 3:5], Y[:, 2], np.array([len(s_all) - 1]), away)
+
+
+def _curve_rates(chart: Surface, heading, D, rate):
+    """The contact equations' right-hand side in ``chart``, for scipy."""
+    def rhs(s, y):
+        _kernels.surface_derivs(*chart._kernel_args, y[0], y[1], D)
+        if not _kernels.contact_rates(D, y[2], float(heading(s)), rate):
+            raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, y.copy(), s, chart)
+        return rate.copy()
+    return rhs
+
+
+def _chart_events(surface: Surface, chart: Surface, edge_depth: float) -> list:
+    """scipy's terminal events of a stretch in ``chart``: each bounded coordinate within
+    ``edge_depth`` of its range from an edge, and (last) away from ``surface``, ``surface``
+    having the contact RETURN_DEPTH deep."""
+    dom, events = chart.domain, []
+    for c in range(2):
+        if dom.periodic[c]:
+            continue
+        margin = edge_depth * (dom.upper[c] - dom.lower[c])
+        for bound, sign in ((dom.lower[c] + margin, 1.0), (dom.upper[c] - margin, -1.0)):
+            def edge(s, y, c=c, bound=bound, sign=sign):
+                return sign * (y[c] - bound)
+            edge.terminal, edge.direction = True, -1
+            events.append(edge)
+    if chart is not surface:
+        def home(s, y):
+            return _depth_of_normal(surface, chart.frame(y[:2])[:, 2]) - _kernels.RETURN_DEPTH
+        home.terminal, home.direction = True, 1
+        events.append(home)
+    return events
+
+
+def _depth_of_normal(chart: Surface, normal) -> float:
+    """How deep ``chart`` has the point whose outward normal is ``normal`` (-1: not at all)."""
+    try:
+        return float(chart.domain.depth_of_point(chart.support_chart(normal)))
+    except (ChartDomainError, NumericalFailure):
+        return -1.0
