@@ -112,6 +112,21 @@ def test_support_hessian_matches_the_closed_form_ellipsoid(ellipsoid_chart):
     assert np.abs(np.einsum("nij,nj->ni", H, nhat)).max() <= 1e-10 * exact.size
 
 
+def test_support_and_hessian_at_once_are_the_two_alone(ellipsoid_chart):
+    """``support_and_hessian`` (one solve; the reference roller's call) gives what ``support`` and
+    ``support_hessian`` give, for a chart's body and for the exact ellipsoid, batched or not."""
+    n = directions(np.random.default_rng(3), 40, avoid_axis=0)
+    for body in (body_of(ellipsoid_chart), EllipsoidBody(SPHEROID)):
+        q, H = body.support_and_hessian(n)
+        np.testing.assert_array_equal(q, body.support(n)[0])
+        np.testing.assert_array_equal(H, body.support_hessian(n))
+        for k in (0, 17):
+            q1, H1 = body.support_and_hessian(n[k])
+            assert q1.shape == (3,) and H1.shape == (3, 3)
+            np.testing.assert_allclose(q1, q[k], rtol=0, atol=1e-15)
+            np.testing.assert_allclose(H1, H[k], rtol=0, atol=1e-14)
+
+
 def test_a_support_point_outside_the_chart_domain_is_an_error(ellipsoid_chart):
     """Normals near ±x have their support point in the pole caps the chart leaves out."""
     body = body_of(ellipsoid_chart)

@@ -16,6 +16,7 @@ All arrays are batched on leading axes. Units are metres.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol, Sequence, runtime_checkable
 
@@ -65,6 +66,10 @@ class ConvexBody(Protocol):
         """Hessian (..., 3, 3) of the support function at the unit direction(s) ``n / |n|``."""
         ...
 
+    # Optional: ``support_and_hessian(n) -> (point, hessian)``, the support point and the Hessian
+    # at once, for bodies where both come from one solve (the reference roller asks for both at
+    # every step, one direction at a time).
+
 
 def _unit_directions(n: np.ndarray) -> np.ndarray:
     n = np.asarray(n, dtype=float)
@@ -113,6 +118,11 @@ class EllipsoidBody:
         return np.square(np.asarray(self.semi_axes))
 
     @property
+    def _d_floats(self) -> tuple[float, float, float]:
+        a, b, c = self.semi_axes
+        return a * a, b * b, c * c
+
+    @property
     def bounding_radius(self) -> float:
         """Largest semi-axis (m): every body point is within it of the centre."""
         return max(self.semi_axes)
@@ -144,14 +154,27 @@ class EllipsoidBody:
             Symmetric, ``H n̂ = 0``; on the plane orthogonal to ``n̂`` it is
             the matrix of principal radii of curvature at the support point (m).
         """
+        return self.support_and_hessian(n)[1]
+
+    def support_and_hessian(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The support point and :meth:`support_hessian` in direction(s) ``n``: with
+        ``q = D n̂ / h``, the Hessian is ``(D − q qᵀ) / h``."""
+        n = np.asarray(n, dtype=float)
+        if n.shape == (3,):  # one direction (the reference roller's every step): in floats, 5× faster
+            x, y, z = float(n[0]), float(n[1]), float(n[2])
+            norm = math.sqrt(x * x + y * y + z * z)
+            if not (math.isfinite(norm) and norm > 0.0):
+                _unit_directions(n)  # raises its error
+            a, b, c = self._d_floats
+            x, y, z = x / norm, y / norm, z / norm
+            h = math.sqrt(a * x * x + b * y * y + c * z * z)
+            q = np.array([a * x / h, b * y / h, c * z / h])
+            return q, (np.diag(self._d) - np.outer(q, q)) / h
         u = _unit_directions(n)
-        d = self._d
-        dn = d * u
-        h = np.sqrt(np.einsum("...i,...i->...", u, dn))[..., None, None]
-        return (
-            np.eye(3) * d / h
-            - dn[..., :, None] * dn[..., None, :] / h**3
-        )
+        dn = self._d * u
+        h = np.sqrt(np.einsum("...i,...i->...", u, dn))[..., None]
+        q = dn / h
+        return q, (np.eye(3) * self._d - q[..., :, None] * q[..., None, :]) / h[..., None]
 
 
 def SphereBody(radius: float) -> EllipsoidBody:  # noqa: N802 - reads as a type
@@ -369,17 +392,28 @@ class ChartBody:
         nhat = _unit_directions(n)
         flat = nhat.reshape(-1, 3)
         u, _, _ = self._solve(flat)
+        return self._hessian(u, flat).reshape(nhat.shape[:-1] + (3, 3))
+
+    def support_and_hessian(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The support point and :meth:`support_hessian` in direction(s) ``n``, from one solve."""
+        nhat = _unit_directions(n)
+        flat = nhat.reshape(-1, 3)
+        u, q, _ = self._solve(flat)
+        return q.reshape(nhat.shape), self._hessian(u, flat).reshape(nhat.shape[:-1] + (3, 3))
+
+    # -- internals ---------------------------------------------------------------------
+    def _hessian(self, u: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """The support function's Hessians (m, 3, 3) at unit directions n (m, 3) whose support
+        points are at chart points u (m, 2)."""
         P = self._stencil_points(u, len(_STENCIL))
         J, S = _chart_derivatives(P, self._h, True)  # (m, 2, 3), (m, 2, 2, 3)
-        A = np.einsum("mabj,mj->mab", S, flat)
+        A = np.einsum("mabj,mj->mab", S, n)
         det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] ** 2
         inv = np.stack([np.stack([A[:, 1, 1], -A[:, 0, 1]], -1), np.stack([-A[:, 0, 1], A[:, 0, 0]], -1)], -2)
         inv = inv / det[:, None, None]
         H = -np.einsum("mai,mab,mbj->mij", J, inv, J)
-        H = 0.5 * (H + np.swapaxes(H, -1, -2))
-        return H.reshape(nhat.shape[:-1] + (3, 3))
+        return 0.5 * (H + np.swapaxes(H, -1, -2))
 
-    # -- internals ---------------------------------------------------------------------
     def _points(self, u: np.ndarray) -> np.ndarray:
         q = np.asarray(self._point_fn(np.ascontiguousarray(u, dtype=float)), dtype=float)
         if q.shape != u.shape[:-1] + (3,):
@@ -611,4 +645,9 @@ class AtlasBody:
         nhat = _unit_directions(n)
         [H] = self._by_chart(nhat.reshape(-1, 3), lambda body, d: (body.support_hessian(d),))
         return H.reshape(nhat.shape[:-1] + (3, 3))
+
+    def support_and_hessian(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nhat = _unit_directions(n)
+        q, H = self._by_chart(nhat.reshape(-1, 3), lambda body, d: body.support_and_hessian(d))
+        return q.reshape(nhat.shape), H.reshape(nhat.shape[:-1] + (3, 3))
 

@@ -21,6 +21,7 @@ symmetric positive definite system for ``ω × e3 = (ω_y, −ω_x, 0)``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -100,15 +101,19 @@ def rolling_angular_velocity(body: ConvexBody, R: np.ndarray, w: np.ndarray) -> 
         World angular velocity ``ω`` (rad/s), ``ω_z = 0``.
     """
     R = np.asarray(R, dtype=float)
-    n_b = -R[2]  # Rᵀ(−e3)
-    hw = R @ body.support_hessian(n_b) @ R.T
-    # Horizontal block: the radii-of-curvature matrix seen in world axes.
-    v = np.linalg.solve(hw[:2, :2], np.asarray(w, dtype=float))
-    return np.array([-v[1], v[0], 0.0])
+    w = np.asarray(w, dtype=float)
+    v0, v1 = _rolling_rates(R, body.support_hessian(-R[2]), float(w[0]), float(w[1]))  # n_b = Rᵀ(−e3)
+    return np.array([-v1, v0, 0.0])
 
 
-def _skew(a: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+def _rolling_rates(R: np.ndarray, H: np.ndarray, w0: float, w1: float) -> tuple[float, float]:
+    """``v = B⁻¹ w``, B the horizontal block of ``R H Rᵀ`` (the radii-of-curvature matrix of the
+    contact seen in world axes, H the support function's Hessian in the body frame): the rolling
+    angular velocity is ``ω = (−v₁, v₀, 0)``."""
+    G = R[:2] @ H
+    b00, b01, b11 = float(G[0] @ R[0]), float(G[0] @ R[1]), float(G[1] @ R[1])
+    det = b00 * b11 - b01 * b01
+    return (b11 * w0 - b01 * w1) / det, (b00 * w1 - b01 * w0) / det
 
 
 def _lowest_point(body: ConvexBody, R: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -197,6 +202,11 @@ def roll_rigid_body(
 
     from scipy.integrate import solve_ivp  # here: importing it costs 0.1 s of every start
 
+    support_and_hessian = getattr(body, "support_and_hessian", None)
+    if support_and_hessian is None:  # a body of the protocol alone: two calls
+        def support_and_hessian(n):
+            return body.support(n)[0], body.support_hessian(n)
+
     Rs, ts, ss, seg_idx = [R0], [t0], [0.0], [0]
     R, t, s0 = R0, t0, 0.0
     for k, (heading, length, curvature) in enumerate(segs):
@@ -204,11 +214,18 @@ def roll_rigid_body(
             continue
 
         def rhs(s: float, y: np.ndarray, heading: float = heading, curvature: float = curvature) -> np.ndarray:
-            Ry = y[:9].reshape(3, 3)
-            q, _ = body.support(-Ry[2])
-            w = np.array([np.cos(heading + curvature * s), np.sin(heading + curvature * s)])
-            om = rolling_angular_velocity(body, Ry, w)
-            return np.concatenate([(_skew(om) @ Ry).ravel(), -np.cross(om, Ry @ q)])
+            R = y[:9].reshape(3, 3)
+            q, H = support_and_hessian(-R[2])
+            a = heading + curvature * s
+            v0, v1 = _rolling_rates(R, H, math.cos(a), math.sin(a))
+            p = R @ q  # the contact, relative to the centre, in world axes
+            # d/ds (R, t) = ([ω]× R, −ω × Rq) with ω = (−v₁, v₀, 0), written out.
+            rate = np.empty(12)
+            rate[0:3] = v0 * R[2]
+            rate[3:6] = v1 * R[2]
+            rate[6:9] = -v0 * R[0] - v1 * R[1]
+            rate[9:12] = -v0 * p[2], -v1 * p[2], v0 * p[0] + v1 * p[1]
+            return rate
 
         n_steps = 1 if samples_per_metre is None else max(1, int(np.ceil(length * samples_per_metre - 1e-9)))
         s_eval = np.linspace(0.0, length, n_steps + 1)[1:]
