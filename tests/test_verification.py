@@ -419,6 +419,32 @@ def test_obstacles_certify_coarse_steps_by_clearance():
     assert verify_trajectory(body, res.R, res.t, res.contact, obstacles=near_dense).ok
 
 
+class BatchedWall(HalfSpaceWall):
+    """The same wall with ``distances`` for many poses at once (as the package's World has)."""
+
+    batches = 0
+
+    def distances(self, R, t):
+        self.batches += 1
+        return self.offset - self.reach(R, t)
+
+
+def test_obstacles_measured_in_batches_give_the_same_report():
+    body, res = rolled(SPHEROID)
+    reach = HalfSpaceWall(body, [1.0, 0.0, 0.0], 0.0).reach(res.R, res.t)
+    for offset in (0.5 * (reach.min() + reach.max()), reach.max() + 1e-3, reach.max() + 0.05):
+        alone = verify_trajectory(body, res.R, res.t, res.contact, obstacles=HalfSpaceWall(body, [1.0, 0, 0], offset))
+        wall = BatchedWall(body, [1.0, 0.0, 0.0], offset)
+        batched = verify_trajectory(body, res.R, res.t, res.contact, obstacles=wall)
+        a, b = alone["obstacles"], batched["obstacles"]
+        assert (b.passed, b.index, b.detail) == (a.passed, a.index, a.detail)
+        assert b.value == pytest.approx(a.value, abs=1e-15)  # (the test wall's two sums round apart)
+    assert wall.batches >= 1
+    wall.distances = lambda R, t: np.full(len(R), np.nan)
+    with pytest.raises(VerificationInputError, match="obstacles.distances: invalid value nan"):
+        verify_trajectory(body, res.R, res.t, res.contact, obstacles=wall)
+
+
 # --------------------------------------------------------------------------- bad inputs
 
 

@@ -75,6 +75,9 @@ class ObstacleDistance(Protocol):
         """
         ...
 
+    # Optional: ``distances(R (N, 3, 3), t (N, 3)) -> (N,)``, the same for many poses at once; the
+    # verifier then measures the samples its bounds leave undecided in one call.
+
 
 # --------------------------------------------------------------------------- report
 
@@ -286,6 +289,22 @@ def _clearances(obstacles, R, t, motion, dense) -> tuple[np.ndarray, int]:
         d[i], measured[i] = value, True
         return value
 
+    batched = getattr(obstacles, "distances", None)
+
+    def measure_all(rows: np.ndarray) -> None:
+        if batched is None:
+            for i in rows:
+                measure(int(i))
+            return
+        values = np.asarray(batched(R[rows], t[rows]), dtype=float)
+        if values.shape != rows.shape:
+            raise VerificationInputError(f"obstacles.distances: expected shape {rows.shape}, got {values.shape}")
+        invalid = np.isnan(values) | (values == -np.inf)
+        if invalid.any():
+            i = int(np.argmax(invalid))
+            raise VerificationInputError(f"obstacles.distances: invalid value {float(values[i])!r} at sample {rows[i]}")
+        d[rows], measured[rows] = values, True
+
     moved = np.concatenate([[0.0], np.cumsum(motion)])
     i = 0
     while i < n:
@@ -301,8 +320,7 @@ def _clearances(obstacles, R, t, motion, dense) -> tuple[np.ndarray, int]:
         needed &= ~measured
         if not needed.any():
             return d, int(measured.sum())
-        for i in np.flatnonzero(needed):
-            measure(int(i))
+        measure_all(np.flatnonzero(needed))
 
 
 def verify_trajectory(
