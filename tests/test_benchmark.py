@@ -37,7 +37,7 @@ def test_runs_are_one_per_seed_and_set_members_count_as_samples(suite):
 def test_bench_writes_the_database_the_runs_and_the_report(suite, tmp_path, capsys):
     out = tmp_path / "out"
     code = cli_main(["bench", str(suite), "--out", str(out), "--runs", "2", "--jobs", "2",
-                     "--planners", "LocalLocal-pair,control-RRT", "--time", "6", "--json"])
+                     "--planners", "LocalLocal-pair,control-RRT", "--time", "3", "--json"])
     summary = json.loads(capsys.readouterr().out)
     assert code == 0, summary
     assert summary["complete"] and summary["runs"] == summary["of"] == 2 * (2 + 2)

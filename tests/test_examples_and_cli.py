@@ -181,7 +181,7 @@ def test_simple_setup_example_plans_verifies_and_draws(tmp_path, capsys):
 
 
 def test_compare_planners_example_writes_a_report(tmp_path, capsys):
-    assert load_script("examples/compare_planners.py").main(["--out", str(tmp_path)]) == 0
+    assert load_script("examples/compare_planners.py").main(["--out", str(tmp_path), "--time", "2"]) == 0
     report = (tmp_path / "report.md").read_text()
     assert "| free_sphere | LocalLocal-pair | 2/2 |" in report and "control-RRT" in report
     assert (tmp_path / "benchmark.db").stat().st_size > 10_000

@@ -18,11 +18,14 @@ from ompl_rolling.geometry.surface import ParametricSurface
 from ompl_rolling.kinematics.pose import quaternion_to_matrix, rotation_angle
 from ompl_rolling.task import TaskError, load_task, parse_task
 
+#: The goal is where rolling 0.18 m straight at heading 0.6 rad leaves the egg (8 digits): one
+#: maneuver, found at once. What is tested here is a user's module through the command line; the
+#: search on a user's chart is the custom-surface example's (tests/test_examples_and_cli.py).
 EGG_TASK = """\
 object: {shape: parametric, module: egg.py, function: egg, parameters: {radius: 0.06, half_length: 0.08}}
 workspace: {bounds: {x: [-0.5, 0.5], y: [-0.5, 0.5]}}
 start: {orientation: {axis: [0, 1, 0], angle: 1.5707963}, contact: [0.0, 0.0]}
-goal: {orientation: {axis: [0, 1, 0], angle: 1.5707963}, contact: [0.15, 0.1]}
+goal: {orientation: [-0.41343487, 0.66522009, -0.38480059, -0.48834655], contact: [0.14856041, 0.10163565]}
 planner: {global: RRTConnect, time: 30.0, seed: 1}
 """
 
