@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 # Two workers; an idle one takes tests queued for the other (worksteal): the slowest tests no
-# longer end the run on one core (4 min 04 s instead of 4 min 44 s here).
+# longer end the run on one core (when chosen: 4 min 04 s instead of 4 min 44 s here).
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n 2 --dist worksteal
 
