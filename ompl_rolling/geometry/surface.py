@@ -228,8 +228,7 @@ class Surface:
         n = _unit_normals(normal)
         flat = n.reshape(-1, 3)
         if u_guess is None:
-            grid = self._guess_grid()
-            points = self.point(grid)
+            grid, points = self._guess_points()
             u = grid[np.argmax(flat @ points.T, axis=1)]
         else:
             u = np.array(np.broadcast_to(u_guess, flat.shape[:-1] + (2,)), dtype=float)
@@ -247,6 +246,15 @@ class Surface:
             raise NumericalFailure(f"support point of normal(s) {np.round(flat[:3], 6).tolist()}: Newton's "
                                    f"method did not converge (residual {np.abs(r).max():.2e})")
         return self.domain.wrap(u).reshape(n.shape[:-1] + (2,))
+
+    def _guess_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The start grid of :meth:`support_chart` and its points, computed once per surface (on
+        a user's chart, 2304 chart points: 1 ms, more than the Newton iterations)."""
+        guess = self.__dict__.get("_guess")
+        if guess is None:
+            grid = self._guess_grid()
+            guess = self.__dict__["_guess"] = (grid, self.point(grid))
+        return guess
 
     def _guess_grid(self, n: int = 48) -> np.ndarray:
         lo, hi = np.array(self.domain.lower), np.array(self.domain.upper)

@@ -643,7 +643,9 @@ def body_model(surface: Surface, samples: int = 40) -> BodyModel:
     dense = points(int(2.5 * samples))
     planes = hull.face_normals
     offsets = np.einsum("ij,ij->i", planes, hull.triangles[:, 0])
-    outside = float(np.max(dense @ planes.T - offsets, initial=0.0))
+    outside = 0.0
+    for rows in range(0, len(dense), 1024):  # (in blocks: all at once is an array of GBs for an atlas)
+        outside = max(outside, float(np.max(dense[rows:rows + 1024] @ planes.T - offsets)))
     margin = 2.0 * outside + 1e-9 * surface.size
     vertices = np.ascontiguousarray(hull.vertices, dtype=float)
     widths = vertices @ planes.T
