@@ -488,8 +488,9 @@ def _user_surface(path: Path, module_name: str, function: str, parameters: dict)
     if not isinstance(surface, Surface):
         raise _UserCodeError("object.function", f"expected it to return a Surface (a ParametricSurface, Sphere or "
                                                 f"Ellipsoid), not {type(surface).__name__}")
-    surface.description = {"shape": "parametric", "module": module_name, "function": function,
-                           "parameters": parameters, "sha256": digest}
+    for chart in surface.atlas:  # (a task may be planned in any chart of the atlas)
+        chart.description = {"shape": "parametric", "module": module_name, "function": function,
+                             "parameters": parameters, "sha256": digest}
     _USER_SURFACES[key] = surface
     return surface
 

@@ -98,3 +98,25 @@ def test_a_start_at_a_pole_of_the_first_chart(tmp_path):
         R, t = state_to_pose(first, data.u, data.contact, data.psi, data.chart)
         np.testing.assert_allclose(R, data.R, atol=1e-12)
         np.testing.assert_allclose(t, data.t, atol=1e-12)
+
+
+def test_a_users_egg_given_as_an_atlas_tumbles_over_both_ends(tmp_path, capsys):
+    """A task file whose module returns an atlas of three user charts (configs/egg.py:
+    egg_atlas): the egg rolls end over end through its end charts, and the command line plans and
+    verifies it from the trajectory file, whichever chart its samples are of."""
+    from ompl_rolling.cli import main as cli_main
+
+    path = ROOT / "configs" / "egg_end_over_end.yaml"
+    task = load_task(path)
+    assert len(task.surface.atlas) == 3
+    setup = RollingSetup.from_task(task)
+    plan = setup.solve(time=task.planner.time, seed=task.planner.seed)
+    assert plan.status == "exact" and setup.verify(plan).ok, plan.summary()
+    assert plan.stats["rolled_length"] == pytest.approx(0.35294124, abs=1e-6)  # one meridian, straight
+    assert {1, 2} <= set(plan.charts.tolist())  # through both end charts
+    contacts = body_contacts(plan)
+    assert closest(contacts, [0, 0, 0.07]) < 1e-3 and closest(contacts, [0, 0, -0.07]) < 1e-3
+    out = tmp_path / "egg.json"
+    assert cli_main(["plan", str(path), "--out", str(out), "--no-figure", "--quiet"]) == 0
+    assert cli_main(["verify", str(out), "--task", str(path), "--quiet"]) == 0
+    assert read_trajectory(out).object["function"] == "egg_atlas"
