@@ -60,6 +60,21 @@ def test_random_local_problems_tuned(surface, quanta):
 
 
 @pytest.mark.parametrize("quanta", ["pair", "commutator"])
+def test_local_plans_near_a_pole_of_the_states_chart(triaxial, quanta):
+    """Start and goal 0.12 and 0.15 rad from the first chart's pole (inside the band where the
+    development goes over to the other charts), on opposite sides of it: the geodesic, the loops
+    and the lattice run through the atlas; the plan lands exactly and its segments, re-rolled by
+    the rigid-body reference, end at the goal."""
+    start = RollingState.of([0.12, 0.3], [0.0, 0.0], 0.2)
+    goal = RollingState.of([0.15, 2.5], [0.02, 0.01], 0.5)
+    tolerance = LocalTolerance(u=1e-6, x=1e-6, psi=1e-6)
+    plan = LocalLocalPlanner(triaxial, neighbourhood=0.1, quanta=quanta).plan(start, goal, tolerance)
+    assert plan.within_tolerance, plan.errors
+    assert len(np.unique(plan.path.charts)) > 1
+    check_plan_independently(triaxial, plan, tolerance)
+
+
+@pytest.mark.parametrize("quanta", ["pair", "commutator"])
 def test_paper_mode_reaches_its_tolerance(spheroid, quanta):
     rng = np.random.default_rng(41)
     tolerance = LocalTolerance(u=1e-6, x=2e-3, psi=2e-3)
