@@ -11,7 +11,7 @@ from ompl_rolling.geometry.geodesics import exp_map, log_map
 from ompl_rolling.kinematics.pose import rotation_angle
 from ompl_rolling.kinematics.rolling import RollingState, roll_curve, roll_path, roll_polyline
 
-from conftest import bottom_of, gauss_image_solid_angle
+from conftest import ROOT, bottom_of, gauss_image_solid_angle
 
 
 def lambert_quadrilateral(r, rho, theta):
@@ -196,6 +196,38 @@ def test_general_curve_stops_at_the_edge_of_a_single_chart():
     assert failure.value.s_reached == pytest.approx(0.028, abs=1e-6)
     path = roll_curve(one_chart, state, lambda s: 0.0, 0.01)
     assert np.max(np.diff(path.s)) <= 0.1 / 200 + 1e-15 and path.s[-1] == 0.01 and path.chart is None
+    # Obliquely to the edge too (the event's point is on it, where the chart's frame is still read).
+    with pytest.raises(DevelopmentFailed, match=r"left the chart's regular domain"):
+        roll_curve(one_chart, RollingState.of([0.1297, -0.7154], [0.0, 0.0], 0.0), lambda s: 3.0995, 0.02297)
+
+
+def test_general_curve_and_the_compiled_development_agree_on_users_atlases():
+    """On a user's atlas both leave a chart at its edge (and return to the start's chart only
+    there, or at the end): the same end, ψ on the same branch. The ball with a thin patch over
+    its pole: the compiled development stopped with a spurious LEFT_DOMAIN where the contact left
+    the patch (the main chart still had it)."""
+    from ompl_rolling.geometry.atlas import join_charts
+    from ompl_rolling.geometry.surface import ChartDomain, ParametricSurface
+    from ompl_rolling.task import load_task
+
+    def around_x(u1, u2):
+        return (0.1 * math.cos(u1), 0.1 * math.sin(u1) * math.cos(u2), 0.1 * math.sin(u1) * math.sin(u2))
+
+    def around_z(v1, v2):
+        return (0.1 * math.sin(v1) * math.cos(v2), 0.1 * math.sin(v1) * math.sin(v2), 0.1 * math.cos(v1))
+
+    ball = join_charts([
+        ParametricSurface(around_x, ChartDomain((0.02, -math.pi), (math.pi - 0.02, math.pi), (False, True))),
+        ParametricSurface(around_z, ChartDomain((math.pi / 2 - 0.06, -0.06), (math.pi / 2 + 0.06, 0.06), (False, False)))])
+    egg = load_task(ROOT / "configs" / "egg_end_over_end.yaml").surface  # configs/egg.py: egg_atlas
+    for surface, u, psi, heading, length in [(ball, [0.4, 0.00709297], 2.7027822, 0.5235988, 0.06),
+                                             (ball, [0.4, -0.11290113], -0.4600413, -2.6179939, 0.06),
+                                             (egg, [0.23501416, 0.15893185], 2.5960033, -0.9217929, 0.3789648)]:
+        state = RollingState.of(u, [0.0, 0.0], psi)
+        curve = roll_curve(surface, state, lambda s: heading, length).final_state
+        compiled = roll_path(surface, state, [[heading, length]]).final_state
+        np.testing.assert_allclose(curve.u, compiled.u, atol=1e-9)
+        assert curve.psi == pytest.approx(compiled.psi, abs=1e-9)
 
 
 def test_the_sphere_rolls_in_closed_form_as_the_integrator_does(sphere):

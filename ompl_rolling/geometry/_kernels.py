@@ -650,9 +650,10 @@ def develop(kinds, charts, table, c0, home, y0, headings, lengths, curvatures,
                 if atlas and kinds[c] != ELLIPSOID and err <= 1.0 and not _depth(table, c, y_new[U1], y_new[U2]) > 0.0:
                     # Past the edge of a user's domain, where the chart may not be regular: a shorter
                     # step, to switch charts before it (an ellipsoid's chart is regular but at its
-                    # poles). Where no chart had the contact deeper (the last step stayed in this one
-                    # near its edge), it leaves the atlas's domains.
-                    if _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH:
+                    # poles); after each accepted one, _rechart takes a chart that has the contact
+                    # deeper. Where the steps have shrunk to nothing at the edge, no chart had it:
+                    # it leaves the atlas's domains.
+                    if _depth(table, c, y[U1], y[U2]) < SWITCH_DEPTH and h_try <= 1e-9 * (length + 1e-300):
                         _copy(y_new, y)
                         sigma += h_try
                         samples, n = _record(samples, n, s_total + sigma, y, c, offset)

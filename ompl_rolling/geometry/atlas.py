@@ -81,7 +81,7 @@ def transition(source: Surface, target: Surface, u, psi) -> tuple[np.ndarray, np
     on an ellipsoid, Newton's method on a parametric chart); raises
     :class:`~ompl_rolling.errors.ChartDomainError` where it is outside the target's domain."""
     u = np.asarray(u, dtype=float)
-    frame = source.frame(u)
+    frame = source._frame_unchecked(u)  # (also on the edge of the source's domain)
     u_target = target.support_chart(frame[..., :, 2])
     frame_target = target.frame(u_target)
     x_new = frame_target[..., :, 0]

@@ -203,6 +203,12 @@ class Surface:
         """Gauss frame (..., 3, 3), columns x_o, y_o, z_o."""
         return self.forms(u).frame
 
+    def _frame_unchecked(self, u) -> np.ndarray:
+        """:meth:`frame` without the domain check, for points on its edge (where an integration
+        event stops; the chart's formula is regular a little beyond its domain)."""
+        u, shape = _flatten_points(u)
+        return _kernels.forms_batch(*self._kernel_args, u)[1].reshape(shape + (3, 3))
+
     def gaussian_curvature(self, u) -> np.ndarray:
         return self.forms(u).gaussian_curvature
 

@@ -165,7 +165,7 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     at_edge = returning = False
     while True:
         if returning or at_edge or chart.domain.depth_of_point(y[:2]) < edge_depth:
-            normal = chart.frame(y[:2])[:, 2]
+            normal = chart._frame_unchecked(y[:2])[:, 2]  # (y may be on the edge of its domain)
             depths = {other.chart_index: _depth_of_normal(other, normal) for other in surface.atlas}
             target = surface if returning else surface.atlas[max(depths, key=depths.get)]
             if target is chart:  # no chart has it deeper: go on to this one's edge
@@ -181,9 +181,10 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
                 offset += y[2] - psi_new
                 chart, y = target, np.array([*u_new, psi_new, *y[3:]])
                 edge_depth = _kernels.SWITCH_DEPTH if depths[chart.chart_index] > _kernels.SWITCH_DEPTH else 0.0
+        events = _chart_events(surface, chart, edge_depth)
         sol = solve_ivp(_curve_rates(chart, heading, D, rate), (s, length), y, method="DOP853",
                         t_eval=s_eval[s_eval > s] if pieces else s_eval, rtol=tolerance, atol=atol,
-                        events=_chart_events(surface, chart, edge_depth))
+                        events=events)
         pieces.append((sol.t, sol.y, chart.chart_index))
         if sol.status == 0:
             break
@@ -191,14 +192,14 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
             raise DevelopmentFailed(_kernels.STEP_UNDERFLOW, sol.y[:, -1], float(sol.t[-1]), chart)
         s, event = min((float(e[0]), k) for k, e in enumerate(sol.t_events) if len(e))
         y = sol.y_events[event][0]
-        returning = chart is not surface and event == len(sol.t_events) - 1
+        returning = getattr(events[event], "returns_home", False)
         at_edge = not returning
 
     s_all = np.concatenate([t for t, _, _ in pieces])
     Y = np.concatenate([states for _, states, _ in pieces], axis=1).T
     charts = np.concatenate([np.full(len(t), k) for t, _, k in pieces])
     if chart is not surface:  # the end, in the start's chart
-        if _depth_of_normal(surface, chart.frame(Y[-1, :2])[:, 2]) <= 0.0:
+        if _depth_of_normal(surface, chart._frame_unchecked(Y[-1, :2])[:, 2]) <= 0.0:
             raise DevelopmentFailed(_kernels.LEFT_DOMAIN, Y[-1], length, chart)
         u_end, psi_end = transition(chart, surface, Y[-1, :2], Y[-1, 2])
         continued = Y[-1, 2] + offset
@@ -222,7 +223,8 @@ def _curve_rates(chart: Surface, heading, D, rate):
 def _chart_events(surface: Surface, chart: Surface, edge_depth: float) -> list:
     """scipy's terminal events of a stretch in ``chart``: each bounded coordinate within
     ``edge_depth`` of its range from an edge, and (last) away from ``surface``, ``surface``
-    having the contact RETURN_DEPTH deep."""
+    having the contact RETURN_DEPTH deep, where both are an ellipsoid's charts (as in the compiled
+    development: a user's chart is left for the start's only at its edge, or at the end)."""
     dom, events = chart.domain, []
     for c in range(2):
         if dom.periodic[c]:
@@ -233,10 +235,10 @@ def _chart_events(surface: Surface, chart: Surface, edge_depth: float) -> list:
                 return sign * (y[c] - bound)
             edge.terminal, edge.direction = True, -1
             events.append(edge)
-    if chart is not surface:
+    if chart is not surface and chart._kernel_args[0] == surface._kernel_args[0] == _kernels.ELLIPSOID:
         def home(s, y):
-            return _depth_of_normal(surface, chart.frame(y[:2])[:, 2]) - _kernels.RETURN_DEPTH
-        home.terminal, home.direction = True, 1
+            return _depth_of_normal(surface, chart._frame_unchecked(y[:2])[:, 2]) - _kernels.RETURN_DEPTH
+        home.terminal, home.direction, home.returns_home = True, 1, True
         events.append(home)
     return events
 
