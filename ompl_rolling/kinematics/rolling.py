@@ -136,9 +136,9 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     Samples are evenly spaced, at most ``max_step`` apart (default
     :func:`dense_sample_spacing`). Like :func:`roll_path` the contact may cross any point of
     the surface: near the edge of its chart's domain the integration goes on in the chart of
-    ``surface.atlas`` that has it deepest, and back in ``surface`` once that has it
-    :data:`~ompl_rolling.geometry._kernels.RETURN_DEPTH` deep (the same rule as the compiled
-    development; samples elsewhere carry their chart, :attr:`RolledPath.chart`). The final state
+    ``surface.atlas`` that has it deepest, and, between an ellipsoid's charts, back in ``surface``
+    once that has it :data:`~ompl_rolling.geometry._kernels.RETURN_DEPTH` deep (the compiled
+    development's rules; samples elsewhere carry their chart, :attr:`RolledPath.chart`). The final state
     is of ``surface``. :class:`DevelopmentFailed` as soon as the contact leaves every chart's
     domain, or at the end if ``surface`` does not have it.
     For paths of segments and arcs prefer :func:`roll_path` (compiled, faster).
@@ -245,6 +245,8 @@ def _chart_events(surface: Surface, chart: Surface, edge_depth: float) -> list:
 
 def _depth_of_normal(chart: Surface, normal) -> float:
     """How deep ``chart`` has the point whose outward normal is ``normal`` (-1: not at all)."""
+    if not np.all(np.isfinite(normal)):  # (a user's chart read just beyond its domain)
+        return -1.0
     try:
         return float(chart.domain.depth_of_point(chart.support_chart(normal)))
     except (ChartDomainError, NumericalFailure):
