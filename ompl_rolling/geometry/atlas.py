@@ -63,15 +63,26 @@ def deepest_chart(surface: Surface, normals) -> Surface:
 
     best = None
     for chart in surface.atlas:
-        try:
-            depth = min(float(chart.domain.depth(chart.support_chart(n))) for n in normals)
-        except (ChartDomainError, NumericalFailure):
+        depth = normal_depth(chart, normals)
+        if depth == -np.inf:
             continue
         if chart is surface and depth >= SWITCH_DEPTH:
             return surface
         if best is None or depth > best[0]:
             best = (depth, chart)
     return surface if best is None else best[1]
+
+
+def normal_depth(chart: Surface, normals) -> float:
+    """How deep ``chart`` has the points whose outward normals are ``normals`` (k, 3) (body frame):
+    the least :meth:`~ompl_rolling.geometry.surface.ChartDomain.depth` of their support points, or
+    −inf if it does not have one of them (or a normal is not finite)."""
+    if not np.all(np.isfinite(normals)):
+        return -np.inf
+    try:
+        return min(float(chart.domain.depth(chart.support_chart(n))) for n in normals)
+    except (ChartDomainError, NumericalFailure):
+        return -np.inf
 
 
 def transition(source: Surface, target: Surface, u, psi) -> tuple[np.ndarray, np.ndarray]:

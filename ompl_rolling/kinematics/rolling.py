@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ChartDomainError, InvalidInputError, NumericalFailure
+from ..errors import InvalidInputError
 from ..geometry import _kernels
-from ..geometry.atlas import transition
+from ..geometry.atlas import normal_depth, transition
 from ..geometry.development import DEFAULT_TOLERANCE, DevelopmentFailed, develop, wrap_rows
 from ..geometry.surface import Surface
 from .pose import contact_points, state_to_pose
@@ -165,21 +165,15 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     at_edge = returning = False
     while True:
         if returning or at_edge or chart.domain.depth_of_point(y[:2]) < edge_depth:
-            normal = chart._frame_unchecked(y[:2])[:, 2]  # (y may be on the edge of its domain)
-            depths = {other.chart_index: _depth_of_normal(other, normal) for other in surface.atlas}
+            depths = {other.chart_index: normal_depth(other, [_normal(chart, y)]) for other in surface.atlas}
             target = surface if returning else surface.atlas[max(depths, key=depths.get)]
             if target is chart:  # no chart has it deeper: go on to this one's edge
                 if edge_depth == 0.0 or depths[chart.chart_index] <= 0.0:
                     raise DevelopmentFailed(_kernels.LEFT_DOMAIN, y, s, chart)
                 edge_depth = 0.0
             else:
-                u_new, psi_new = transition(chart, target, y[:2], y[2])
-                psi_new = float(psi_new)
-                if target is surface:  # the branch of ψ that continues it
-                    continued = y[2] + offset
-                    psi_new = continued + math.remainder(psi_new - continued, 2 * math.pi)
-                offset += y[2] - psi_new
-                chart, y = target, np.array([*u_new, psi_new, *y[3:]])
+                y, offset = _carry(surface, chart, target, y, offset)
+                chart = target
                 edge_depth = _kernels.SWITCH_DEPTH if depths[chart.chart_index] > _kernels.SWITCH_DEPTH else 0.0
         events = _chart_events(surface, chart, edge_depth)
         sol = solve_ivp(_curve_rates(chart, heading, D, rate), (s, length), y, method="DOP853",
@@ -199,15 +193,31 @@ def roll_curve(surface: Surface, state: RollingState, heading, length: float, *,
     Y = np.concatenate([states for _, states, _ in pieces], axis=1).T
     charts = np.concatenate([np.full(len(t), k) for t, _, k in pieces])
     if chart is not surface:  # the end, in the start's chart
-        if _depth_of_normal(surface, chart._frame_unchecked(Y[-1, :2])[:, 2]) <= 0.0:
+        if normal_depth(surface, [_normal(chart, Y[-1])]) <= 0.0:
             raise DevelopmentFailed(_kernels.LEFT_DOMAIN, Y[-1], length, chart)
-        u_end, psi_end = transition(chart, surface, Y[-1, :2], Y[-1, 2])
-        continued = Y[-1, 2] + offset
-        Y[-1, :2], Y[-1, 2] = u_end, continued + math.remainder(float(psi_end) - continued, 2 * math.pi)
+        Y[-1], _ = _carry(surface, chart, surface, Y[-1], offset)
         charts[-1] = surface.chart_index
     u = wrap_rows(surface, Y[:, :2], charts)
     away = None if (charts == surface.chart_index).all() else charts
     return RolledPath(surface, s_all, u, Y[:, 3:5], Y[:, 2], np.array([len(s_all) - 1]), away)
+
+
+def _normal(chart: Surface, y) -> np.ndarray:
+    """The outward normal at the contact of state y (u1, u2, ψ, x1, x2) of ``chart`` (y may be on
+    the edge of its domain, where an event stopped)."""
+    return chart._frame_unchecked(y[:2])[:, 2]
+
+
+def _carry(surface: Surface, chart: Surface, target: Surface, y, offset: float) -> tuple[np.ndarray, float]:
+    """State y of ``chart`` in chart ``target`` of the same atlas, and the new ``offset`` (what the
+    switches added to ψ, negated). Back in ``surface``, the start's chart, ψ takes the branch
+    nearest ψ + offset, the continuation of ψ across the switches."""
+    u_new, psi_new = transition(chart, target, y[:2], y[2])
+    psi_new = float(psi_new)
+    if target is surface:
+        continued = y[2] + offset
+        psi_new = continued + math.remainder(psi_new - continued, 2 * math.pi)
+    return np.array([*u_new, psi_new, *y[3:]]), offset + y[2] - psi_new
 
 
 def _curve_rates(chart: Surface, heading, D, rate):
@@ -236,18 +246,8 @@ def _chart_events(surface: Surface, chart: Surface, edge_depth: float) -> list:
             edge.terminal, edge.direction = True, -1
             events.append(edge)
     if chart is not surface and chart._kernel_args[0] == surface._kernel_args[0] == _kernels.ELLIPSOID:
-        def home(s, y):
-            return _depth_of_normal(surface, chart._frame_unchecked(y[:2])[:, 2]) - _kernels.RETURN_DEPTH
+        def home(s, y):  # (finite where surface does not have it, for the root finder)
+            return max(normal_depth(surface, [_normal(chart, y)]), -1.0) - _kernels.RETURN_DEPTH
         home.terminal, home.direction, home.returns_home = True, 1, True
         events.append(home)
     return events
-
-
-def _depth_of_normal(chart: Surface, normal) -> float:
-    """How deep ``chart`` has the point whose outward normal is ``normal`` (-1: not at all)."""
-    if not np.all(np.isfinite(normal)):  # (a user's chart read just beyond its domain)
-        return -1.0
-    try:
-        return float(chart.domain.depth_of_point(chart.support_chart(normal)))
-    except (ChartDomainError, NumericalFailure):
-        return -1.0
