@@ -170,11 +170,8 @@ class EllipsoidBody:
             h = math.sqrt(a * x * x + b * y * y + c * z * z)
             q = np.array([a * x / h, b * y / h, c * z / h])
             return q, (np.diag(self._d) - np.outer(q, q)) / h
-        u = _unit_directions(n)
-        dn = self._d * u
-        h = np.sqrt(np.einsum("...i,...i->...", u, dn))[..., None]
-        q = dn / h
-        return q, (np.eye(3) * self._d - q[..., :, None] * q[..., None, :]) / h[..., None]
+        q, h = self.support(n)
+        return q, (np.eye(3) * self._d - q[..., :, None] * q[..., None, :]) / h[..., None, None]
 
 
 def SphereBody(radius: float) -> EllipsoidBody:  # noqa: N802 - reads as a type
